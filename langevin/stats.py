@@ -1,0 +1,39 @@
+"""Standard errors of time averages by block averaging (Flyvbjerg & Petersen 1989).
+
+A time series of correlated samples is grouped into blocks of 2^k samples; the variance of
+the block means, divided by the number of blocks, estimates the squared standard error of
+the mean once the blocks are longer than the correlation time. We take the largest
+estimate over the levels that still have at least ``min_blocks`` blocks, a conservative
+choice: it never underestimates a plateau that was reached, and it grows when none was.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+
+def block_stderr(series, min_blocks: int = 16) -> float:
+    """Standard error of the mean of a correlated 1-D series (nan for fewer than 2 samples)."""
+    x = np.asarray(series, dtype=float)
+    n = x.size
+    if n < 2:
+        return float("nan")
+    best = np.std(x, ddof=1) / np.sqrt(n)
+    while x.size >= 2 * min_blocks:
+        x = 0.5 * (x[: x.size // 2 * 2 : 2] + x[1: x.size // 2 * 2 : 2])
+        best = max(best, np.std(x, ddof=1) / np.sqrt(x.size))
+    return float(best)
+
+
+def scalar(series, min_blocks: int = 16) -> dict:
+    """``{"value": mean, "stderr": block standard error, "samples": n}`` of a series."""
+    x = np.asarray(series, dtype=float)
+    return {"value": float(x.mean()) if x.size else float("nan"),
+            "stderr": block_stderr(x, min_blocks), "samples": int(x.size)}
+
+
+def block_means(rows, n_blocks: int = 16) -> np.ndarray:
+    """Split samples (first axis) into ``n_blocks`` contiguous blocks and average each."""
+    rows = np.asarray(rows, dtype=float)
+    nb = min(n_blocks, rows.shape[0])
+    edges = np.linspace(0, rows.shape[0], nb + 1).astype(int)
+    return np.array([rows[a:b].mean(axis=0) for a, b in zip(edges[:-1], edges[1:])])

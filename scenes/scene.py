@@ -1,0 +1,225 @@
+"""Scenes: load and validate a TOML scene, run it, and write its result.
+
+A scene is the whole description of one run::
+
+    model = "ring"
+    seed = 1
+    [params]   # the model's parameters, in the paper's symbols
+    [time]     # burn_in, duration, sample_every (models that advance in time)
+    [observe]  # each observable wanted: `T_g = true`, `velocity_pdf = { bins = 101 }`
+
+Every key is checked against the model's declaration before any work starts.
+"""
+from __future__ import annotations
+
+import importlib
+import json
+import os
+import time as _time
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any, Callable
+
+import numpy as np
+
+from .progress import Progress
+from .spec import Param, SceneError, validate_table
+
+try:  # Python >= 3.11
+    import tomllib
+except ModuleNotFoundError:  # pragma: no cover
+    import tomli as tomllib
+
+# model name -> module defining ``MODEL`` (a :class:`Model`)
+REGISTRY = {
+    "ring": "scenes.ring",
+    "kadanoff": "scenes.kadanoff",
+}
+
+
+@dataclass
+class Model:
+    """What a model offers to scenes.
+
+    ``run(scene, progress)`` returns ``{name: observable}`` for the observables the scene
+    asks for: a scalar is ``{"value": x, "stderr": s}``; a curve is a dict of named 1-D
+    arrays, with an optional ``"plot"`` entry (see :func:`scenes.output.plot_curve`).
+    It must poll ``progress.stop`` between chunks and return what it has when it is set.
+    """
+
+    name: str
+    doc: str
+    params: dict[str, Param]
+    observables: dict[str, dict[str, Param]]
+    run: Callable[["Scene", Progress], dict[str, Any]]
+    time: dict[str, Param] | None = None
+    check: Callable[[dict[str, Any]], None] | None = None
+
+
+@dataclass
+class Scene:
+    """A validated scene: parameters with defaults filled in."""
+
+    model: str
+    seed: int
+    params: dict[str, Any]
+    time: dict[str, Any]
+    observe: dict[str, dict[str, Any]]
+    source: dict[str, Any] = field(default_factory=dict)
+
+    def seed_sequence(self) -> np.random.SeedSequence:
+        """The root of this run's random streams (numpy SeedSequence of ``seed``)."""
+        return np.random.SeedSequence(self.seed)
+
+    def as_dict(self) -> dict[str, Any]:
+        """The full scene, defaults included, as a TOML-able dict."""
+        out = {"model": self.model, "seed": self.seed, "params": dict(self.params)}
+        if self.time:
+            out["time"] = dict(self.time)
+        out["observe"] = {k: (dict(v) if v else True) for k, v in self.observe.items()}
+        return out
+
+
+def model(name: str) -> Model:
+    """The :class:`Model` registered under ``name``."""
+    if name not in REGISTRY:
+        raise SceneError(f"model = {name!r}: unknown model; must be one of "
+                         + ", ".join(repr(m) for m in sorted(REGISTRY)))
+    return importlib.import_module(REGISTRY[name]).MODEL
+
+
+def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
+    """Validate a scene given as a dict, TOML text or a path to a TOML file."""
+    if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):
+        path = Path(source)
+        if not path.exists():
+            raise SceneError(f"scene file {str(path)!r} does not exist")
+        source = path.read_text()
+    if isinstance(source, str):
+        try:
+            source = tomllib.loads(source)
+        except tomllib.TOMLDecodeError as err:
+            raise SceneError(f"scene is not valid TOML: {err}") from None
+    if not isinstance(source, dict):
+        raise SceneError(f"scene = {source!r}: must be a table")
+    allowed = {"model", "seed", "params", "time", "observe"}
+    unknown = sorted(set(source) - allowed)
+    if unknown:
+        raise SceneError(f"{unknown[0]}: unknown top-level key; allowed keys are "
+                         + ", ".join(sorted(allowed)))
+    if "model" not in source:
+        raise SceneError("model: missing; must be one of " + ", ".join(repr(m) for m in sorted(REGISTRY)))
+    if not isinstance(source["model"], str):
+        raise SceneError(f"model = {source['model']!r}: must be a string")
+    spec = model(source["model"])
+    seed = Param(int, 0, low=0, doc="root seed of the run's random streams").validate(
+        "seed", source.get("seed", 0))
+    params = validate_table("params", source.get("params", {}), spec.params)
+    if spec.check is not None:
+        spec.check(params)
+    if spec.time is None:
+        if "time" in source:
+            raise SceneError(f"time: model {spec.name!r} takes no [time] table")
+        times = {}
+    else:
+        times = validate_table("time", source.get("time", {}), spec.time)
+    observe_src = source.get("observe", {})
+    if not isinstance(observe_src, dict):
+        raise SceneError(f"observe = {observe_src!r}: must be a table")
+    observe = {}
+    for name, options in observe_src.items():
+        if name not in spec.observables:
+            raise SceneError(f"observe.{name}: unknown observable for model {spec.name!r}; "
+                             "allowed: " + ", ".join(sorted(spec.observables)))
+        if options is False:
+            continue
+        if options is True:
+            options = {}
+        observe[name] = validate_table(f"observe.{name}", options, spec.observables[name])
+    if not observe:
+        raise SceneError("observe: no observable asked for; allowed: "
+                         + ", ".join(sorted(spec.observables)))
+    return Scene(spec.name, seed, params, times, observe, source)
+
+
+def version() -> str:
+    try:
+        from importlib.metadata import version as _v
+        return _v("granular")
+    except Exception:  # not installed: running from a checkout
+        return "0+unknown"
+
+
+def run(source, progress: Progress | None = None) -> dict[str, Any]:
+    """Run a scene and return its result.
+
+    Returns ``{"scene", "model", "seed", "version", "wall_time", "status", "error",
+    "observables"}``; ``status`` is ``"ok"``, ``"interrupted"`` (Ctrl-C: the observables
+    cover the time run) or the error is raised with the partial result attached as
+    ``err.result``.
+    """
+    scene = source if isinstance(source, Scene) else load(source)
+    spec = model(scene.model)
+    progress = progress or Progress(1.0, enabled=False)
+    t0 = _time.perf_counter()
+    result = {"scene": scene.as_dict(), "model": scene.model, "seed": scene.seed,
+              "version": version(), "status": "ok", "error": None}
+    try:
+        with progress:
+            observables = spec.run(scene, progress)
+    except Exception as err:
+        partial = getattr(err, "partial", None)
+        result.update(status="failed", error=f"{type(err).__name__}: {err}",
+                      wall_time=_time.perf_counter() - t0, observables=partial or {})
+        err.result = result
+        raise
+    if progress.stop:
+        result["status"] = "interrupted"
+    result["wall_time"] = _time.perf_counter() - t0
+    result["observables"] = observables
+    return result
+
+
+def to_json(obj):
+    """Numpy-aware conversion to plain JSON types."""
+    if isinstance(obj, dict):
+        return {str(k): to_json(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [to_json(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return to_json(obj.tolist())
+    if isinstance(obj, (np.floating, float)):
+        x = float(obj)
+        return x if np.isfinite(x) else (None if np.isnan(x) else ("inf" if x > 0 else "-inf"))
+    if isinstance(obj, (np.integer,)):
+        return int(obj)
+    if isinstance(obj, np.bool_):
+        return bool(obj)
+    return obj
+
+
+def write(result: dict[str, Any], out: str | os.PathLike) -> Path:
+    """Write ``result.json``, ``arrays.npz`` (every curve) and one PNG per curve in ``out``.
+
+    Each file is written to a temporary name and renamed, so a crash never leaves a torn file.
+    """
+    from .output import plot_curve
+
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    arrays = {}
+    for name, obs in result.get("observables", {}).items():
+        if isinstance(obs, dict) and "value" not in obs:
+            for col, val in obs.items():
+                if isinstance(val, np.ndarray):
+                    arrays[f"{name}.{col}"] = val
+            if "plot" in obs:
+                plot_curve(name, obs, out / f"{name}.png", result)
+    if arrays:
+        tmp = out / "arrays.tmp.npz"
+        np.savez(tmp, **arrays)
+        os.replace(tmp, out / "arrays.npz")
+    tmp = out / "result.json.tmp"
+    tmp.write_text(json.dumps(to_json(result), indent=1))
+    os.replace(tmp, out / "result.json")
+    return out / "result.json"
