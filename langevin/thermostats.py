@@ -1,0 +1,111 @@
+"""Thermostats shared by every particle model.
+
+Each thermostat acts on velocities over a time h as the linear map ``v -> a v + s xi``
+(xi standard normal, independent per component), optionally followed by removing the
+centre-of-mass velocity. So one kernel serves all of them:
+
+=============  =========================  ===============================  ==============
+thermostat     a                          s                                 remove c.o.m.
+=============  =========================  ===============================  ==============
+langevin       exp(-h/tau)                sqrt(T_F (1 - a^2))               no
+white_noise    1                          sqrt(2 (T_F/tau) h)               no
+kicks          1                          sqrt(2 (T_F/tau) h)               yes
+none           1                          0                                 no
+euler          1 - h/tau                  sqrt(2 T_F h / tau)               no
+=============  =========================  ===============================  ==============
+
+``langevin`` is the exact Ornstein-Uhlenbeck transition of dv = -v/tau dt + sqrt(2 T_F/tau) dW
+(paper eq. lang1) for any h/tau, tau << h included (then v is redrawn from the bath).
+``white_noise`` is its tau -> infinity limit at fixed T_F/tau (velocity diffusion
+coefficient T_F/tau, no friction). ``kicks`` is the Williams-MacKintosh thermostat: a
+Gaussian kick of the same strength each step, then the centre-of-mass velocity removed.
+``euler`` is the Euler-Maruyama step of the Langevin equation, kept only as the baseline of
+the work-precision benchmark: its stationary variance is T_F / (1 - h/(2 tau)), not T_F.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+THERMOSTATS = ("langevin", "white_noise", "kicks", "none", "euler")
+
+
+def coefficients(thermostat: str, h: float, tau: float, T_F: float) -> tuple[float, float, bool]:
+    """``(a, s, remove_com)`` of the velocity map over a time ``h`` (see module table)."""
+    if thermostat == "langevin":
+        a = math.exp(-h / tau)
+        # 1 - a^2 = -expm1(-2h/tau), accurate when h << tau
+        return a, math.sqrt(T_F * -math.expm1(-2.0 * h / tau)), False
+    if thermostat in ("white_noise", "kicks"):
+        return 1.0, math.sqrt(2.0 * T_F / tau * h), thermostat == "kicks"
+    if thermostat == "none":
+        return 1.0, 0.0, False
+    if thermostat == "euler":
+        return 1.0 - h / tau, math.sqrt(2.0 * T_F * h / tau), False
+    raise ValueError(f"thermostat = {thermostat!r}: must be one of {', '.join(THERMOSTATS)}")
+
+
+def ou_free_flight(h: float, tau: float, T_F: float) -> tuple[float, float, np.ndarray]:
+    """Exact joint Gaussian transition of (x, v) for a free Langevin particle over ``h``.
+
+    Given (x, v) at time 0: v(h) = a v + noise, x(h) = x + b v + noise, with
+    a = exp(-h/tau), b = tau (1 - a), and the noise covariance ``[[Var x, Cov], [Cov, Var v]]``
+    of the integrated OU process:
+    Var v = T_F (1 - a^2), Cov = T_F tau (1 - a)^2,
+    Var x = 2 T_F tau (h - 2 tau (1 - a) + tau (1 - a^2) / 2).
+    Returns ``(a, b, L)`` with ``L`` the lower Cholesky factor of that covariance in the
+    order (x, v).
+    """
+    a = math.exp(-h / tau)
+    one_a = -math.expm1(-h / tau)
+    one_a2 = -math.expm1(-2.0 * h / tau)
+    var_v = T_F * one_a2
+    cov = T_F * tau * one_a ** 2
+    # h - 2 tau (1-a) + tau (1-a^2)/2 loses all digits for h << tau: use its series there
+    x = h / tau
+    if x < 1e-3:
+        bracket = tau * (x ** 3 / 3 - x ** 4 / 4 + 7 * x ** 5 / 60)
+    else:
+        bracket = h - 2 * tau * one_a + 0.5 * tau * one_a2
+    var_x = 2.0 * T_F * tau * bracket
+    l11 = math.sqrt(var_x)
+    l21 = cov / l11 if l11 > 0 else 0.0
+    l22 = math.sqrt(max(var_v - l21 ** 2, 0.0))
+    return a, tau * one_a, np.array([[l11, 0.0], [l21, l22]])
+
+
+@njit(cache=True)
+def apply(v, a, s, remove_com, rng):
+    """In place: v <- a v + s xi, then subtract the mean of each component if asked.
+
+    ``v`` has shape (N,) or (N, d). Returns the kinetic energy injected, sum of
+    (v'^2 - v^2)/2 over all components (mass 1).
+    """
+    flat = v.reshape(-1)
+    before = 0.0
+    after = 0.0
+    if s == 0.0:
+        for k in range(flat.size):
+            before += flat[k] * flat[k]
+            flat[k] *= a
+            after += flat[k] * flat[k]
+    else:
+        for k in range(flat.size):
+            before += flat[k] * flat[k]
+            flat[k] = a * flat[k] + s * rng.standard_normal()
+            after += flat[k] * flat[k]
+    if remove_com:
+        n = v.shape[0]
+        vv = v.reshape(n, -1)
+        after = 0.0
+        for c in range(vv.shape[1]):
+            m = 0.0
+            for i in range(n):
+                m += vv[i, c]
+            m /= n
+            for i in range(n):
+                vv[i, c] -= m
+                after += vv[i, c] * vv[i, c]
+    return 0.5 * (after - before)
