@@ -43,6 +43,7 @@ class Chunk:
     dissipated: float    # energy lost in collisions
     collisions: int      # binary collisions (each involves two particles)
     kinetic_integral: float = float("nan")  # integral over the chunk of sum v^2 / 2 dt
+    tc_elastic: int = 0  # collisions the TC model made elastic
 
 
 class ParticleModel(ABC):

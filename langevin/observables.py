@@ -64,6 +64,11 @@ def collision_rate() -> Series:
     return Series(lambda sim, c: 2.0 * c.collisions / (sim.N * c.time))
 
 
+def tc_fraction() -> Series:
+    """Fraction of the collisions that the TC model made elastic (0 without it)."""
+    return Series(lambda sim, c: c.tc_elastic / c.collisions if c.collisions else 0.0)
+
+
 class VelocityPdf(Observer):
     """Histogram of velocity components on [-vmax, vmax] (all components pooled).
 

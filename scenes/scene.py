@@ -34,6 +34,7 @@ except ModuleNotFoundError:  # pragma: no cover
 REGISTRY = {
     "ring": "scenes.ring",
     "kadanoff": "scenes.kadanoff",
+    "meanfield": "scenes.meanfield",
 }
 
 
@@ -66,6 +67,8 @@ class Scene:
     time: dict[str, Any]
     observe: dict[str, dict[str, Any]]
     source: dict[str, Any] = field(default_factory=dict)
+    #: notes a model adds while running (e.g. a step size too coarse for an observable)
+    warnings: list[str] = field(default_factory=list)
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The root of this run's random streams (numpy SeedSequence of ``seed``)."""
@@ -176,6 +179,7 @@ def run(source, progress: Progress | None = None) -> dict[str, Any]:
     if progress.stop:
         result["status"] = "interrupted"
     result["wall_time"] = _time.perf_counter() - t0
+    result["warnings"] = list(scene.warnings)
     result["observables"] = observables
     return result
 

@@ -68,7 +68,11 @@ class Param:
         return text
 
     def validate(self, where: str, value: Any) -> Any:
-        """Return the value (ints promoted to float where a float is asked) or raise."""
+        """Return the value (ints promoted to float where a float is asked) or raise.
+
+        ``None`` passes where it is the default (an optional key left unset)."""
+        if value is None and self.default is None:
+            return None
         kinds = self.kind if isinstance(self.kind, tuple) else (self.kind,)
         ok = False
         for k in kinds:

@@ -1,0 +1,1 @@
+"""Balls-in-boxes models of clustering (paper section IV)."""

@@ -1,0 +1,203 @@
+"""Numba kernels of the balls-in-boxes process (validated and documented in gillespie.py).
+
+State: ``c[k]``, the number of boxes holding ``k`` particles (boxes are exchangeable, so
+the occupancy histogram is a Markov chain of its own). A hop from a box of class ``k`` to
+another box of class ``l`` has rate ``W_out(k) W_in(l)`` per ordered pair of boxes. Rates
+are separable: for ``k >= 1``
+
+    W_out(k) = pout[Z] mu^p_out o[k],   W_in(k) = pin[Z] mu^p_in iw[k],   W_in(0) = e[Z] mu^p_e,
+
+with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Classes are sampled
+from a Fenwick tree over ``k`` holding ``(c[k] o[k], c[k] iw[k])``: O(log k_max) per hop,
+independent of the number of boxes ``M``.
+
+Averages are accumulated lazily: a class's running sum is brought up to date only when its
+count changes, with two clocks: hops (the jump chain) and time (each state weighted by its
+mean holding time 1/Lambda, Lambda = total hop rate).
+"""
+from __future__ import annotations
+
+import numpy as np
+from numba import njit
+
+
+@njit(cache=True)
+def build_tree(c, o, iw, tree, cap):
+    """Fill the Fenwick tree (rows 1..cap) from the counts ``c``; O(cap)."""
+    tree[:] = 0.0
+    n = min(c.size - 1, cap)
+    for k in range(1, n + 1):
+        tree[k, 0] += c[k] * o[k]
+        tree[k, 1] += c[k] * iw[k]
+        parent = k + (k & -k)
+        if parent <= cap:
+            tree[parent, 0] += tree[k, 0]
+            tree[parent, 1] += tree[k, 1]
+
+
+@njit(cache=True)
+def _find(tree, cap, col, u):
+    """Smallest index k with prefix sum of column ``col`` > ``u`` (u in [0, total))."""
+    pos = 0
+    step = cap
+    while step > 0:
+        nxt = pos + step
+        if nxt <= cap and tree[nxt, col] <= u:
+            pos = nxt
+            u -= tree[nxt, col]
+        step >>= 1
+    return pos + 1
+
+
+@njit(cache=True)
+def _powmu(mu, p):
+    return 1.0 if p == 0.0 else mu ** p
+
+
+@njit(cache=True)
+def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
+              hops, rng, acc_h, acc_t, stamp_h, stamp_t, clock):
+    """Advance ``hops`` hops in place.
+
+    ``state`` = [cap, k_max] (int64): tree size (a power of two, grown as classes appear)
+    and largest class seen. ``clock`` = [hops, time, S_oi, S_mu] (float64) where
+    ``S_oi = sum_k c[k] o[k] iw[k]`` (for the self-pair term of Lambda). Returns 0, or -1
+    if the total rate vanished (absorbing state).
+    """
+    cap = state[0]
+    kmax = state[1]
+    nmax = c.size - 1
+    H = clock[0]
+    T = clock[1]
+    S_oi = clock[2]
+    S_mu = clock[3]
+    for _ in range(hops):
+        Z = c[0]
+        mu = 1.0 / S_mu if use_mu else 1.0
+        So = tree[cap, 0]
+        Si = tree[cap, 1]
+        a_in = pin_tab[Z] * _powmu(mu, p_in)
+        a_out = pout_tab[Z] * _powmu(mu, p_out)
+        w_empty = e_tab[Z] * _powmu(mu, p_e) * Z
+        w_occ = a_in * Si
+        lam = a_out * (So * (w_empty + w_occ) - a_in * S_oi)
+        if not lam > 0.0:
+            clock[0] = H
+            clock[1] = T
+            state[0] = cap
+            state[1] = kmax
+            return -1
+        while True:  # pair (departure class k, landing class l), rejecting i == j
+            k = _find(tree, cap, 0, rng.random() * So)
+            if k > nmax or c[k] == 0:
+                continue
+            u = rng.random() * (w_empty + w_occ)
+            if u < w_empty:
+                l = 0
+            else:
+                l = _find(tree, cap, 1, (u - w_empty) / a_in)
+                if l > nmax or c[l] == 0:
+                    continue
+            if l == k and rng.random() * c[k] < 1.0:
+                continue
+            break
+        H += 1.0
+        T += 1.0 / lam
+        for j in range(4):
+            if j == 0:
+                cls, d = k, -1
+            elif j == 1:
+                cls, d = k - 1, 1
+            elif j == 2:
+                cls, d = l, -1
+            else:
+                cls, d = l + 1, 1
+            acc_h[cls] += c[cls] * (H - stamp_h[cls])
+            acc_t[cls] += c[cls] * (T - stamp_t[cls])
+            stamp_h[cls] = H
+            stamp_t[cls] = T
+            c[cls] += d
+            if cls > kmax:
+                kmax = cls
+            if cls >= 1:
+                while cls > cap:  # grow the tree: nodes above the old cap are still zero
+                    tree[2 * cap, 0] = tree[cap, 0]
+                    tree[2 * cap, 1] = tree[cap, 1]
+                    cap *= 2
+                d0 = d * o[cls]
+                d1 = d * iw[cls]
+                S_oi += d * o[cls] * iw[cls]
+                S_mu += d * kb[cls]
+                i = cls
+                while i <= cap:
+                    tree[i, 0] += d0
+                    tree[i, 1] += d1
+                    i += i & -i
+    clock[0] = H
+    clock[1] = T
+    clock[2] = S_oi
+    clock[3] = S_mu
+    state[0] = cap
+    state[1] = kmax
+    return 0
+
+
+@njit(cache=True)
+def flush(c, kmax, acc_h, acc_t, stamp_h, stamp_t, clock):
+    """Bring every class's running sums up to the clocks (end of a chunk)."""
+    for k in range(kmax + 1):
+        acc_h[k] += c[k] * (clock[0] - stamp_h[k])
+        acc_t[k] += c[k] * (clock[1] - stamp_t[k])
+        stamp_h[k] = clock[0]
+        stamp_t[k] = clock[1]
+
+
+@njit(cache=True)
+def direct_hops(n, w_in_tab, w_out_tab, hops, rng, hist_h, hist_t):
+    """Reference: the same process on labelled boxes ``n`` by the plain direct method.
+
+    O(M) per hop: the rates of every box are recomputed and summed, a departure box is
+    drawn from ``W_out(n_i)`` and a landing box ``j != i`` from ``W_in(n_j)``.
+    ``w_in_tab[Z, k]``, ``w_out_tab[Z, k]`` are the rates at ``Z`` empty boxes (only for
+    rates without ``mu``). ``hist_h`` / ``hist_t`` accumulate the occupancy histogram
+    weighted per hop / by the mean holding time. Returns the elapsed mean time.
+    """
+    M = n.size
+    wo = np.empty(M)
+    wi = np.empty(M)
+    T = 0.0
+    for _ in range(hops):
+        Z = 0
+        for b in range(M):
+            if n[b] == 0:
+                Z += 1
+        so = 0.0
+        si = 0.0
+        self_ = 0.0
+        for b in range(M):
+            wo[b] = w_out_tab[Z, n[b]]
+            wi[b] = w_in_tab[Z, n[b]]
+            so += wo[b]
+            si += wi[b]
+            self_ += wo[b] * wi[b]
+        lam = so * si - self_
+        for b in range(M):
+            hist_h[n[b]] += 1.0
+            hist_t[n[b]] += 1.0 / lam
+        T += 1.0 / lam
+        while True:
+            u = rng.random() * so
+            i = 0
+            while i < M - 1 and u >= wo[i]:
+                u -= wo[i]
+                i += 1
+            u = rng.random() * si
+            j = 0
+            while j < M - 1 and u >= wi[j]:
+                u -= wi[j]
+                j += 1
+            if i != j and wo[i] > 0.0 and wi[j] > 0.0:
+                break
+        n[i] -= 1
+        n[j] += 1
+    return T

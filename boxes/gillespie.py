@@ -1,0 +1,243 @@
+"""Exact stochastic simulation of N balls in M boxes (method 1 of paper section IV).
+
+Continuous-time Markov chain: a particle hops from box i to box j != i at rate
+``W_out(n_i) W_in(n_j)``, the rates evaluated at the current state (its ``P0`` and
+``mu``). The paper's "one particle per time step" is the jump chain of this process, so
+every average is given both per hop and per unit of continuous time; they differ by the
+weight of the total hop rate Lambda(state) (see README.md).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from . import _kernels
+from .rates import RateError, RateModel, make
+from langevin.stats import block_stderr
+
+
+@dataclass
+class SeparableRates:
+    """Rates in the kernel's separable form (see ``_kernels``)."""
+
+    o: np.ndarray
+    iw: np.ndarray
+    kb: np.ndarray
+    e: np.ndarray
+    pin: np.ndarray
+    pout: np.ndarray
+    p_e: float
+    p_in: float
+    p_out: float
+    use_mu: bool
+
+
+def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
+    """Write ``rates`` as ``table[Z] mu^p w(k)`` for ``k >= 1`` (and ``W_in(0)`` apart).
+
+    Raises :class:`RateError` when the rates are not of that form (then use the master
+    equation or the exact law, which take any rates).
+    """
+    k = np.arange(N + 1, dtype=float)
+    Z = np.arange(M + 1, dtype=float)
+    P0 = Z / M
+    ref = 0.5
+    use_mu = rates.mu_beta is not None
+
+    def powers(fun):
+        if not use_mu:
+            return 0.0
+        a, b = fun(1.0, ref, 1.0), fun(1.0, ref, 2.0)
+        return float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
+
+    def win(kk, p0, mu):
+        return rates.w_in(kk, p0, mu, N, M)
+
+    def wout(kk, p0, mu):
+        return rates.w_out(kk, p0, mu, N, M)
+
+    p_in = powers(lambda kk, p0, mu: win(np.asarray(kk), p0, mu)) if N > 1 else 0.0
+    p_out = powers(lambda kk, p0, mu: wout(np.asarray(kk), p0, mu))
+    p_e = powers(lambda kk, p0, mu: win(np.asarray(0.0), p0, mu))
+    iw = win(k, ref, 1.0)
+    o = wout(k, ref, 1.0)
+    k1_in = 1 if N > 1 else None
+    pin = win(1.0, P0, 1.0) / iw[1] if k1_in else np.ones(M + 1)
+    pout = wout(1.0, P0, 1.0) / o[1]
+    e = win(0.0, P0, 1.0)
+    # verify the form on a grid of states
+    for p0 in np.linspace(0.0, 1.0 - 1.0 / max(M, 2), 5):
+        for mu in (1.0, 0.37):
+            zi = int(round(p0 * M))
+            pz = zi / M
+            good = (np.allclose(win(k[1:], pz, mu), pin[zi] * mu ** p_in * iw[1:], rtol=1e-10, atol=0)
+                    and np.allclose(wout(k[1:], pz, mu), pout[zi] * mu ** p_out * o[1:], rtol=1e-10, atol=0)
+                    and np.isclose(win(0.0, pz, mu), e[zi] * mu ** p_e, rtol=1e-10, atol=0))
+            if not good:
+                raise RateError(
+                    f"rates {rates.name!r}: the Gillespie kernel needs W(m) = g(P0, mu) h(m) for "
+                    "m >= 1 (rates separable in the state); these are not. Use method = "
+                    "'master' or 'exact', which take any rates")
+    o[0] = 0.0
+    iw[0] = 0.0
+    kb = k ** rates.mu_beta if use_mu else np.zeros(N + 1)
+    return SeparableRates(o, iw, kb, e, pin, pout, p_e, p_in, p_out, use_mu)
+
+
+@dataclass
+class GillespieResult:
+    """Averages of one Gillespie run.
+
+    ``f_hop``, ``f_time``: f_M(m) = fraction of boxes holding m particles, averaged per hop
+    and per unit time (shape (N+1,)); ``stderr_hop``, ``stderr_time`` their block standard
+    errors over the chunks; ``chunk_hop``, ``chunk_time``: per-chunk averages (rows);
+    ``P0_trace``: P0 at the end of each chunk; ``snapshots``: occupancy histograms
+    ``c[k]`` (boxes holding k) at chunk ends, when asked; ``time``: elapsed mean time.
+    """
+
+    N: int
+    M: int
+    hops: int
+    m: np.ndarray
+    f_hop: np.ndarray
+    f_time: np.ndarray
+    stderr_hop: np.ndarray
+    stderr_time: np.ndarray
+    chunk_hop: np.ndarray
+    chunk_time: np.ndarray
+    P0_trace: np.ndarray
+    time: float
+    snapshots: list = field(default_factory=list)
+
+    def f(self, average: str = "hop") -> tuple[np.ndarray, np.ndarray]:
+        """``(f_M, stderr)`` for ``average = "hop" | "time"``."""
+        if average == "hop":
+            return self.f_hop, self.stderr_hop
+        if average == "time":
+            return self.f_time, self.stderr_time
+        raise ValueError(f"average = {average!r}: must be 'hop' or 'time'")
+
+
+def _stderr(rows: np.ndarray) -> np.ndarray:
+    """Block standard error of each column's mean (0 beyond the last occupied class)."""
+    out = np.zeros(rows.shape[1])
+    if rows.shape[0] < 2:
+        return np.full(rows.shape[1], np.nan)
+    used = np.flatnonzero(rows.any(axis=0))
+    for k in used:
+        out[k] = block_stderr(rows[:, k])
+    return out
+
+
+def _initial(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
+    """Occupancy histogram of N particles placed independently and uniformly in M boxes."""
+    n = rng.multinomial(N, np.full(M, 1.0 / M))
+    return np.bincount(n, minlength=N + 1).astype(np.int64)
+
+
+def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
+             burn_in: float = 0.1, chunks: int = 64, snapshots: bool = False,
+             rng: np.random.Generator | int | None = None, progress=None) -> GillespieResult:
+    """Simulate ``hops`` hops of N particles in M boxes and average f_M(m).
+
+    Parameters
+    ----------
+    rates : RateModel, str or dict
+        The rate model (see :func:`boxes.rates.make`); ``beta`` for ``"power"``.
+    N, M : int
+        Particles (>= 1) and boxes (>= 1).
+    hops : int
+        Hops averaged over (>= chunks); ``burn_in * hops`` more are run first from
+        independent uniform placement and discarded.
+    chunks : int
+        Blocks of the run: each gives its own average, for the standard errors.
+    snapshots : bool
+        Keep the occupancy histogram at every chunk end.
+    rng : numpy Generator or int seed
+        The random stream (``np.random.default_rng(rng)`` for an int or None).
+    progress : scenes.progress.Progress, optional
+        Updated after every chunk; when ``progress.stop`` is set the run ends early and
+        the averages cover the chunks done.
+
+    Cost per hop is O(log k_max) (k_max the largest occupancy), independent of M.
+    """
+    for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
+        if not isinstance(val, (int, np.integer)) or val < low:
+            raise ValueError(f"{name} = {val!r}: must be an integer >= {low}")
+    if not (0.0 <= burn_in <= 10.0):
+        raise ValueError(f"burn_in = {burn_in!r}: must be in [0, 10] (fraction of hops)")
+    if hops < chunks:
+        raise ValueError(f"hops = {hops}: must be >= chunks = {chunks}")
+    model = make(rates, beta).bind(N, M)
+    rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    m = np.arange(N + 1)
+    c = _initial(N, M, rng)
+    if M == 1 or N == 0:  # no hop is possible: the state is frozen
+        f = c / M
+        z = np.zeros(N + 1)
+        rows = np.tile(f, (chunks, 1))
+        return GillespieResult(N, M, 0, m, f, f.copy(), z, z.copy(), rows, rows.copy(),
+                               np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [])
+    sr = separable(model, N, M)
+    capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
+    tree = np.zeros((capmax + 1, 2))
+    acc_h, acc_t = np.zeros(N + 1), np.zeros(N + 1)
+    stamp_h, stamp_t = np.zeros(N + 1), np.zeros(N + 1)
+    state = np.zeros(2, dtype=np.int64)
+    clock = np.zeros(4)
+
+    def start():
+        kmax = int(np.flatnonzero(c)[-1])
+        cap = 1 << int(np.ceil(np.log2(max(kmax + 1, 2))))
+        state[:] = (min(cap, capmax), kmax)
+        _kernels.build_tree(c, sr.o, sr.iw, tree, state[0])
+        clock[:] = (0.0, 0.0, float(np.dot(c, sr.o * sr.iw)), float(np.dot(c, sr.kb)))
+        acc_h[:] = acc_t[:] = stamp_h[:] = stamp_t[:] = 0.0
+
+    def advance(n):
+        code = _kernels.hop_chunk(c, tree, state, sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout,
+                                  sr.p_e, sr.p_in, sr.p_out, sr.use_mu, n, rng,
+                                  acc_h, acc_t, stamp_h, stamp_t, clock)
+        if code < 0:
+            raise RateError(f"rates {model.name!r}: the total hop rate vanished (absorbing "
+                            f"state with {c[0]} empty boxes)")
+
+    if progress is not None:
+        progress.total = float(hops)
+        progress.label = f"boxes gillespie N={N} M={M}"
+    n_burn = int(burn_in * hops)
+    done = 0
+    while done < n_burn:
+        start()
+        step = min(n_burn - done, max(hops // chunks, 1))
+        advance(step)
+        done += step
+    per = hops // chunks
+    rows_h, rows_t, trace, snaps, durations = [], [], [], [], []
+    for j in range(chunks):
+        start()
+        n = per + (1 if j < hops % chunks else 0)
+        advance(n)
+        _kernels.flush(c, int(state[1]), acc_h, acc_t, stamp_h, stamp_t, clock)
+        top = int(state[1]) + 1  # classes above k_max were never occupied
+        rows_h.append(acc_h[:top] / (clock[0] * M))
+        rows_t.append(acc_t[:top] / (clock[1] * M))
+        durations.append(clock[1])
+        trace.append(c[0] / M)
+        if snapshots:
+            snaps.append(c.copy())
+        if progress is not None:
+            progress.update((j + 1) * per)
+            if progress.stop:
+                break
+    width = max(r.size for r in rows_h)
+    rows_h = np.array([np.pad(r, (0, width - r.size)) for r in rows_h])
+    rows_t = np.array([np.pad(r, (0, width - r.size)) for r in rows_t])
+    w = np.array(durations)
+    f_h = rows_h.mean(axis=0)
+    f_t = (rows_t * w[:, None]).sum(axis=0) / w.sum()
+    se_h, se_t = _stderr(rows_h), _stderr(rows_t)
+    f_h, f_t, se_h, se_t = (np.pad(a, (0, N + 1 - width)) for a in (f_h, f_t, se_h, se_t))
+    return GillespieResult(N, M, len(rows_h) * per, m, f_h, f_t, se_h, se_t, rows_h, rows_t,
+                           np.array(trace), float(w.sum()), snaps)

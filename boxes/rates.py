@@ -1,0 +1,251 @@
+"""Rate models of the balls-in-boxes process (paper section IV, eqs. (norm) and (biased)).
+
+A rate model gives the landing rate ``W_in(m)`` and the departure rate ``W_out(m)`` of a
+box holding ``m`` particles. They may depend on the state through ``P0`` (the fraction of
+empty boxes) and, for the generalised model, through the normaliser
+``mu = (M sum_m P_m m^beta)^-1``. A hop from box i to box j != i happens at rate
+``W_out(n_i) W_in(n_j)``; the paper's "one particle per time step" is the jump chain of
+this process (see ``boxes/README.md``).
+
+The boundary conditions of eq. (norm), ``W_in(N) = W_out(0) = 0``, are imposed by the model
+(the paper defines the rates for ``0 <= m < N`` and ``0 < m <= N``); the landing
+normalisation ``sum_m W_in(m) M P_m = 1`` and positivity are checked when the model is
+made for given ``N`` and ``M`` (:meth:`RateModel.bind`).
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Callable
+
+import numpy as np
+import sympy as sp
+
+m_, P0_, mu_, N_, M_ = sp.symbols("m P0 mu N M", real=True)
+SYMBOLS = {"m": m_, "P0": P0_, "mu": mu_, "N": N_, "M": M_}
+
+
+class RateError(ValueError):
+    """A rate model is malformed or violates a condition of eq. (norm)."""
+
+
+def _parse(text: str, name: str, allow_mu: bool) -> sp.Expr:
+    allowed = dict(SYMBOLS)
+    if not allow_mu:
+        allowed.pop("mu")
+    try:
+        expr = sp.sympify(text, locals=allowed)
+    except (sp.SympifyError, SyntaxError, TypeError) as err:
+        raise RateError(f"{name} = {text!r}: not a sympy expression ({err})") from None
+    extra = sorted(str(s) for s in expr.free_symbols if s not in allowed.values())
+    if extra:
+        raise RateError(f"{name} = {text!r}: unknown symbol {extra[0]!r}; allowed symbols are "
+                        + ", ".join(allowed))
+    return expr
+
+
+def _vectorise(fun: Callable) -> Callable:
+    """``fun(m, P0, mu, N, M)`` broadcast to ``np.broadcast(m, P0, mu)`` as floats."""
+    def call(m, P0, mu, N, M):
+        m, P0, mu = np.broadcast_arrays(np.asarray(m, float), np.asarray(P0, float),
+                                        np.asarray(mu, float))
+        out = fun(m, P0, mu, N, M)
+        return np.broadcast_to(np.asarray(out, dtype=float), m.shape).copy()
+    return call
+
+
+@dataclass
+class RateModel:
+    """Landing and departure rates ``W_in(m)``, ``W_out(m)`` (paper section IV).
+
+    Parameters
+    ----------
+    name : str
+        Label used in results and error messages.
+    W_in, W_out : str, sympy expression or callable
+        The rates. A string or sympy expression may use the symbols ``m, P0, N, M`` (and
+        ``mu`` when ``mu_beta`` is given); a callable is ``f(m, P0, N, M)`` (or
+        ``f(m, P0, mu, N, M)`` with ``mu_beta``) and must broadcast over numpy arrays ``m``
+        and ``P0``. A callable is traced with sympy symbols, so that the symbolic solver
+        can use it, whenever it is written in plain arithmetic.
+    mu_beta : float, optional
+        The rates use the normaliser ``mu = (M sum_m P_m m^mu_beta)^-1`` (generalised model).
+    beta : float
+        The exponent of the expected law ``e^{-alpha m} / m^beta`` (used by :func:`boxes.fit`
+        and the ``alpha`` observable): 0 unbiased, 1 biased, ``beta`` for the power model.
+    """
+
+    name: str
+    W_in: object
+    W_out: object
+    mu_beta: float | None = None
+    beta: float | None = None
+    expr_in: sp.Expr | None = field(init=False, default=None)
+    expr_out: sp.Expr | None = field(init=False, default=None)
+
+    def __post_init__(self):
+        allow_mu = self.mu_beta is not None
+        funs = []
+        for label in ("W_in", "W_out"):
+            spec = getattr(self, label)
+            if isinstance(spec, str):
+                spec = _parse(spec, label, allow_mu)
+            if isinstance(spec, sp.Basic):
+                expr = spec
+                fun = sp.lambdify((m_, P0_, mu_, N_, M_), expr, modules="numpy")
+            elif callable(spec):
+                user = spec
+                fun = user if allow_mu else (lambda m, P0, mu, N, M, f=user: f(m, P0, N, M))
+                try:
+                    expr = sp.sympify(fun(m_, P0_, mu_, N_, M_))
+                except Exception:  # not plain arithmetic: numeric use only
+                    expr = None
+            else:
+                raise RateError(f"{label} = {spec!r}: must be a sympy string, a sympy "
+                                "expression or a function of (m, P0, N, M)")
+            setattr(self, "expr_" + label[2:].lower(), expr)
+            funs.append(_vectorise(fun))
+        self._in, self._out = funs
+
+    # -- evaluation ----------------------------------------------------------------
+    def w_in(self, m, P0, mu, N, M) -> np.ndarray:
+        """``W_in(m)`` with ``W_in(N) = 0`` imposed (eq. (norm))."""
+        m = np.asarray(m)
+        return np.where(m >= N, 0.0, self._in(m, P0, mu, N, M))
+
+    def w_out(self, m, P0, mu, N, M) -> np.ndarray:
+        """``W_out(m)`` with ``W_out(0) = 0`` imposed (eq. (norm))."""
+        m = np.asarray(m)
+        return np.where(m <= 0, 0.0, self._out(m, P0, mu, N, M))
+
+    def mu(self, P: np.ndarray, M: int) -> float:
+        """The normaliser ``mu = (M sum_m P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
+        if self.mu_beta is None:
+            return 1.0
+        m = np.arange(P.size, dtype=float)
+        return 1.0 / (M * np.dot(P, m ** self.mu_beta))
+
+    @property
+    def uses_P0(self) -> bool:
+        """Whether the rates depend on the state through ``P0`` (decided numerically)."""
+        return getattr(self, "_uses_P0", True)
+
+    # -- validation ----------------------------------------------------------------
+    def bind(self, N: int, M: int) -> "RateModel":
+        """Check the rates for ``N`` particles in ``M`` boxes and return ``self``.
+
+        Checks, before any work: finite values; ``W_out(m) > 0`` for ``0 < m <= N`` and
+        ``W_in(m) >= 0`` with ``W_in(0) > 0``; and the landing normalisation of eq. (norm),
+        ``sum_m W_in(m) M P_m = 1``, on test laws of mean ``lambda = N/M`` (Poisson and
+        geometric, and the state with all boxes at the mean). Raises :class:`RateError`
+        naming the condition that fails.
+        """
+        if N < 1 or M < 1:
+            raise RateError(f"N = {N}, M = {M}: both must be integers >= 1")
+        lam = N / M
+        m = np.arange(N + 1, dtype=float)
+        grid = np.linspace(0.0, 1.0 - 1.0 / max(M, 2), 7)
+        uses = False
+        for P0 in grid:
+            for mu in (1.0 / max(N, 1), 1.0 / max(lam * M, 1.0)):
+                win = self.w_in(m, P0, mu, N, M)
+                wout = self.w_out(m, P0, mu, N, M)
+                if not (np.all(np.isfinite(win)) and np.all(np.isfinite(wout))):
+                    bad = int(np.flatnonzero(~(np.isfinite(win) & np.isfinite(wout)))[0])
+                    raise RateError(f"rates {self.name!r}: W_in or W_out is not finite at m = {bad}, "
+                                    f"P0 = {P0:.3g} (N = {N}, M = {M})")
+                if np.any(win < 0):
+                    bad = int(np.flatnonzero(win < 0)[0])
+                    raise RateError(f"rates {self.name!r}: W_in({bad}) = {win[bad]:.3g} < 0 at P0 = "
+                                    f"{P0:.3g}; rates must be >= 0")
+                if win[0] <= 0 and N > 0:
+                    raise RateError(f"rates {self.name!r}: W_in(0) = {win[0]:.3g} at P0 = {P0:.3g}; "
+                                    "it must be > 0 (empty boxes must be reachable)")
+                if np.any(wout[1:] <= 0):
+                    bad = int(np.flatnonzero(wout[1:] <= 0)[0]) + 1
+                    raise RateError(f"rates {self.name!r}: W_out({bad}) = {wout[bad]:.3g} at P0 = "
+                                    f"{P0:.3g}; it must be > 0 for 0 < m <= N")
+            ref = self.w_in(m, grid[1], 1.0, N, M)
+            uses |= not np.allclose(self.w_in(m, P0, 1.0, N, M), ref, rtol=1e-13, atol=0)
+            uses |= not np.allclose(self.w_out(m, P0, 1.0, N, M),
+                                    self.w_out(m, grid[1], 1.0, N, M), rtol=1e-13, atol=0)
+        self._uses_P0 = uses
+        if M > 1 and N > 1:
+            for label, P in _test_laws(N, M):
+                mu = self.mu(P, M)
+                s = M * np.dot(self.w_in(m, P[0], mu, N, M), P)
+                if abs(s - 1.0) > 1e-6:
+                    raise RateError(
+                        f"rates {self.name!r} violate the landing normalisation of eq. (norm): "
+                        f"sum_m W_in(m) M P_m = {s:.6g} (must be 1) for the {label} law of mean "
+                        f"lambda = {lam:.4g} (N = {N}, M = {M})")
+        return self
+
+
+def _test_laws(N: int, M: int):
+    """Laws on 0..N with mean N/M and P_N = 0, on which eq. (norm) must hold."""
+    lam = N / M
+    m = np.arange(N + 1, dtype=float)
+    q = lam / (1 + lam)
+    geo = q ** m
+    geo[-1] = 0.0
+    geo /= geo.sum()
+    # adjust the mean exactly by moving mass between 0 and 1 (keeps P_N = 0)
+    yield "geometric", _fix_mean(geo, lam)
+    from scipy.stats import poisson
+    poi = poisson.pmf(m, lam)
+    poi[-1] = 0.0
+    yield "Poisson", _fix_mean(poi / poi.sum(), lam)
+
+
+def _fix_mean(P: np.ndarray, lam: float) -> np.ndarray:
+    """Rescale ``P_m, m >= 1`` and ``P_0`` so that the mean is exactly ``lam``."""
+    mean = np.dot(np.arange(P.size), P)
+    P = P.copy()
+    P[1:] *= lam / mean
+    P[0] = 1.0 - P[1:].sum()
+    return P
+
+
+# ---------------------------------------------------------------------------------
+def unbiased() -> RateModel:
+    """``W_in(m) = W_out(m) = 1/M`` (paper, unbiased model); law ``A e^{-c m}``, eq. (expo)."""
+    return RateModel("unbiased", "1/M", "1/M", beta=0.0)
+
+
+def biased() -> RateModel:
+    """Eq. (biased): ``W_in(0) = 1/M``, ``W_in(m) = (1 - P0) m/N``, ``W_out(m) = m/N``."""
+    return RateModel("biased", "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "m/N", beta=1.0)
+
+
+def power(beta: float) -> RateModel:
+    """Generalised model: ``W_in(m>0) = mu (1 - P0) m^beta``, ``W_out(m) = mu m^beta``."""
+    if not np.isfinite(beta) or beta < 0:
+        raise RateError(f"beta = {beta!r}: must be a finite number >= 0")
+    b = sp.nsimplify(beta)
+    return RateModel(f"power(beta={beta:g})",
+                     sp.Piecewise((1 / M_, sp.Eq(m_, 0)), (mu_ * (1 - P0_) * m_ ** b, True)),
+                     mu_ * m_ ** b, mu_beta=float(beta), beta=float(beta))
+
+
+def make(rates, beta: float | None = None) -> RateModel:
+    """A :class:`RateModel` from a name (``"unbiased" | "biased" | "power"``), a table
+    ``{"W_in": ..., "W_out": ...}`` of sympy strings in ``m, P0, N, M``, or a model."""
+    if isinstance(rates, RateModel):
+        return rates
+    if isinstance(rates, str):
+        if rates == "unbiased":
+            return unbiased()
+        if rates == "biased":
+            return biased()
+        if rates == "power":
+            if beta is None:
+                raise RateError("beta: missing; the power model needs beta >= 0")
+            return power(beta)
+        raise RateError(f"rates = {rates!r}: must be 'unbiased', 'biased', 'power' or a table "
+                        "{ W_in = '...', W_out = '...' }")
+    if isinstance(rates, dict):
+        keys = set(rates)
+        if keys != {"W_in", "W_out"}:
+            raise RateError(f"rates = {rates!r}: a table must have exactly the keys W_in and W_out")
+        return RateModel("user", rates["W_in"], rates["W_out"])
+    raise RateError(f"rates = {rates!r}: must be a name or a table {{ W_in = '...', W_out = '...' }}")

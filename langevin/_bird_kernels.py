@@ -1,0 +1,238 @@
+"""Numba kernels of the Bird/DSMC process (paper section III); the API is langevin.bird.
+
+State: unwrapped positions ``x`` (N, d) on the torus [0, L)^d and velocities ``v`` (N, d).
+One step of length dt:
+
+1. thermostat map v -> a v + s xi (:func:`langevin.thermostats.apply`);
+2. free flight x <- x + v dt;
+3. collisions, by kernel:
+
+   * PAPER / MAXWELL: particle i (in index order) is an initiator with probability
+     p = dt/tau_c (all N uniforms drawn first). An initiator's candidates are the j != i
+     with minimum-image distance |x_i - x_j| < l (found through a cell list, sorted by
+     index); none, no collision. PAPER picks j with probability |v_i - v_j| / sum_k |v_i - v_k|
+     by rejection against the largest candidate weight, then applies
+     :func:`langevin.collisions.collide_paper`; MAXWELL picks j uniformly and applies
+     :func:`langevin.collisions.collide_along` with s uniform on the sphere.
+   * HARD_SPHERE: no-time-counter DSMC in the cells of side L/nc: a cell holding m >= 2
+     particles draws Poisson(m (m-1)/2 * rate * G) candidate pairs, G = 2 sqrt(E_cell) a
+     bound on every |g| in the cell (E_cell = sum |v|^2/2 never grows in a collision), and
+     accepts each with probability |g|/G, so each pair collides at rate
+     ``rate`` |g| = sigma_T |g| / V_cell; contact direction from
+     :func:`langevin.collisions.impact_direction`.
+
+The random numbers are drawn in exactly this order, so :func:`langevin.bird.step_reference`
+(plain numpy) reproduces the kernel draw for draw.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .collisions import collide_along, collide_paper, impact_direction, random_direction
+from .thermostats import apply
+
+PAPER, HARD_SPHERE, MAXWELL = 0, 1, 2
+KERNELS = {"paper": PAPER, "hard_sphere": HARD_SPHERE, "maxwell": MAXWELL}
+
+
+@njit(cache=True)
+def build_cells(x, L, nc, cell_of, start, order):
+    """Counting sort of the particles into nc^d cells of side L/nc (positions folded
+    into the torus). On return cell c holds ``order[start[c]:start[c+1]]``, in increasing
+    particle index; ``cell_of[i]`` is the cell of particle i."""
+    N, d = x.shape
+    ncell = start.size - 1
+    start[:] = 0
+    inv = nc / L
+    for i in range(N):
+        c = 0
+        for k in range(d):
+            q = int(math.floor(x[i, k] * inv)) % nc
+            c = c * nc + q
+        cell_of[i] = c
+        start[c] += 1
+    for c in range(1, ncell):
+        start[c] += start[c - 1]
+    start[ncell] = N
+    for i in range(N - 1, -1, -1):
+        c = cell_of[i]
+        start[c] -= 1
+        order[start[c]] = i
+
+
+@njit(cache=True)
+def candidates(i, x, L, l, nc, cell_of, start, order, cand):
+    """Write into ``cand`` the particles j != i within minimum-image distance l of i
+    (sorted by index) and return how many. With nc >= 3 the 3^d cells around i's cell are
+    searched (cell side >= l); with nc == 1 the single cell holds everyone."""
+    d = x.shape[1]
+    nb = 3 if nc >= 3 else 1
+    shift = 1 if nb == 3 else 0
+    l2 = l * l
+    k = 0
+    n_off = nb ** d
+    for off in range(n_off):
+        cc = cell_of[i]
+        o = off
+        c = 0
+        mult = 1
+        for _ in range(d):          # last coordinate first, as build_cells encodes it
+            q = cc % nc
+            cc //= nc
+            dq = o % nb - shift
+            o //= nb
+            c += ((q + dq) % nc) * mult
+            mult *= nc
+        for idx in range(start[c], start[c + 1]):
+            j = order[idx]
+            if j == i:
+                continue
+            d2 = 0.0
+            for m in range(d):
+                dx = x[i, m] - x[j, m]
+                dx -= L * math.floor(dx / L + 0.5)
+                d2 += dx * dx
+            if d2 < l2:
+                cand[k] = j
+                k += 1
+    cand[:k].sort()
+    return k
+
+
+@njit(cache=True)
+def choose_partner(i, v, cand, k, gw, rng):
+    """Index j among ``cand[:k]`` drawn with probability proportional to |v_i - v_j|, by
+    rejection against the largest weight; -1 if every weight is zero."""
+    d = v.shape[1]
+    G = 0.0
+    for t in range(k):
+        j = cand[t]
+        g2 = 0.0
+        for m in range(d):
+            g = v[i, m] - v[j, m]
+            g2 += g * g
+        gw[t] = g2 ** 0.5
+        if gw[t] > G:
+            G = gw[t]
+    if G == 0.0:
+        return -1
+    while True:
+        u = int(rng.random() * k)
+        if rng.random() * G < gw[u]:
+            return cand[u]
+
+
+@njit(cache=True)
+def sample_partners(x, v, L, l, nc, i, n, rng):
+    """Counts over ``cand`` of n independent partner choices of particle i (PAPER rule),
+    the state left unchanged: the distribution the chi-square test checks.
+    Returns (cand[:k], counts)."""
+    N = x.shape[0]
+    cell_of = np.empty(N, np.int64)
+    start = np.empty(nc ** x.shape[1] + 1, np.int64)
+    order = np.empty(N, np.int64)
+    cand = np.empty(N, np.int64)
+    gw = np.empty(N)
+    build_cells(x, L, nc, cell_of, start, order)
+    k = candidates(i, x, L, l, nc, cell_of, start, order, cand)
+    counts = np.zeros(k, np.int64)
+    for _ in range(n):
+        j = choose_partner(i, v, cand, k, gw, rng)
+        if j < 0:
+            break
+        for t in range(k):
+            if cand[t] == j:
+                counts[t] += 1
+    return cand[:k].copy(), counts
+
+
+@njit(cache=True)
+def _hs(v, start, order, r, rate, rng, s):
+    """One step of no-time-counter hard-sphere collisions in every cell (module doc)."""
+    diss = 0.0
+    ncoll = 0
+    d = v.shape[1]
+    for c in range(start.size - 1):
+        b0 = start[c]
+        m = start[c + 1] - b0
+        if m < 2:
+            continue
+        E = 0.0
+        for t in range(b0, b0 + m):
+            for q in range(d):
+                E += v[order[t], q] * v[order[t], q]
+        G = 2.0 * (0.5 * E) ** 0.5
+        if G == 0.0:
+            continue
+        n_cand = rng.poisson(0.5 * m * (m - 1) * rate * G)
+        for _ in range(n_cand):
+            ia = int(rng.random() * m)
+            ib = int(rng.random() * (m - 1))
+            if ib >= ia:
+                ib += 1
+            i = order[b0 + ia]
+            j = order[b0 + ib]
+            g2 = 0.0
+            for q in range(d):
+                g = v[i, q] - v[j, q]
+                g2 += g * g
+            if rng.random() * G < g2 ** 0.5:
+                impact_direction(v, i, j, rng, s)
+                diss += collide_along(v, i, j, r, s)
+                ncoll += 1
+    return diss, ncoll
+
+
+@njit(cache=True)
+def advance(x, v, n, dt, L, l, nc, a, s_th, remove_com, p, r, kernel, rate, rng,
+            cell_of, start, order, cand, gw, init, e, KE):
+    """Make n steps in place. ``KE`` is sum |v|^2/2 on entry. Returns
+    (injected, dissipated, collisions, kinetic_integral, KE): sums over the n steps, the
+    kinetic integral being sum over steps of KE(end of step) dt."""
+    N, d = x.shape
+    inj = 0.0
+    diss = 0.0
+    ncoll = 0
+    kin = 0.0
+    for _ in range(n):
+        step_inj = apply(v, a, s_th, remove_com, rng)
+        for i in range(N):
+            for q in range(d):
+                x[i, q] += v[i, q] * dt
+        build_cells(x, L, nc, cell_of, start, order)
+        step_diss = 0.0
+        if kernel == HARD_SPHERE:
+            step_diss, nk = _hs(v, start, order, r, rate, rng, e)
+            ncoll += nk
+        else:
+            m = 0
+            for i in range(N):
+                if rng.random() < p:
+                    init[m] = i
+                    m += 1
+            for t in range(m):
+                i = init[t]
+                k = candidates(i, x, L, l, nc, cell_of, start, order, cand)
+                if k == 0:
+                    continue
+                if kernel == PAPER:
+                    j = choose_partner(i, v, cand, k, gw, rng)
+                    if j < 0:
+                        continue
+                    step_diss += collide_paper(v, i, j, r, rng, e)
+                else:
+                    j = cand[int(rng.random() * k)]
+                    if d > 1:
+                        random_direction(rng, e)
+                    else:
+                        e[0] = 1.0
+                    step_diss += collide_along(v, i, j, r, e)
+                ncoll += 1
+        inj += step_inj
+        diss += step_diss
+        KE += step_inj - step_diss
+        kin += KE * dt
+    return inj, diss, ncoll, kin, KE

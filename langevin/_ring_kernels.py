@@ -1,0 +1,262 @@
+"""Numba kernels of the 1D ring: event-driven collisions inside each step.
+
+State: unwrapped positions x (sorted, x[0] <= ... <= x[N-1] <= x[0] + L: point rods never
+pass each other, so the unwrapped chain keeps its order forever), velocities v, and per
+particle the local time ``tl`` within the current step up to which ``x`` is up to date.
+Pair k joins particles k and k+1 (pair N-1 joins N-1 and 0, across the seam, offset L).
+
+A step of length h, after the thermostat has acted on v, is the exact ballistic motion
+with every collision processed in time order: the pairs that meet within the step sit in
+an indexed binary heap keyed by their meeting time; a collision changes only the two
+partners, so only pairs k-1, k, k+1 are recomputed.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+from .collisions import collide_1d
+
+OK = 0
+COLLAPSE_STEP = 1       # too many collisions in one step, all particles together
+COLLAPSE_PARTICLE = 2   # too many collisions of one particle in one step
+
+
+# -- indexed binary min-heap over pair ids ------------------------------------------------
+@njit(cache=True, inline="always")
+def _swap(hkey, hid, hpos, a, b):
+    ka = hkey[a]
+    ia = hid[a]
+    hkey[a] = hkey[b]
+    hid[a] = hid[b]
+    hkey[b] = ka
+    hid[b] = ia
+    hpos[hid[a]] = a
+    hpos[hid[b]] = b
+
+
+@njit(cache=True)
+def _sift_up(hkey, hid, hpos, k):
+    while k > 0:
+        parent = (k - 1) >> 1
+        if hkey[parent] <= hkey[k]:
+            break
+        _swap(hkey, hid, hpos, parent, k)
+        k = parent
+
+
+@njit(cache=True)
+def _sift_down(hkey, hid, hpos, k, size):
+    while True:
+        left = 2 * k + 1
+        if left >= size:
+            break
+        m = left
+        if left + 1 < size and hkey[left + 1] < hkey[left]:
+            m = left + 1
+        if hkey[k] <= hkey[m]:
+            break
+        _swap(hkey, hid, hpos, k, m)
+        k = m
+
+
+@njit(cache=True)
+def heap_set(hkey, hid, hpos, size, p, t):
+    """Insert pair ``p`` with key ``t`` or change its key; returns the new size."""
+    k = hpos[p]
+    if k < 0:
+        k = size
+        hkey[k] = t
+        hid[k] = p
+        hpos[p] = k
+        _sift_up(hkey, hid, hpos, k)
+        return size + 1
+    old = hkey[k]
+    hkey[k] = t
+    if t < old:
+        _sift_up(hkey, hid, hpos, k)
+    else:
+        _sift_down(hkey, hid, hpos, k, size)
+    return size
+
+
+@njit(cache=True)
+def heap_remove(hkey, hid, hpos, size, p):
+    """Remove pair ``p`` if present; returns the new size."""
+    k = hpos[p]
+    if k < 0:
+        return size
+    size -= 1
+    hpos[p] = -1
+    if k != size:
+        q = hid[size]
+        hkey[k] = hkey[size]
+        hid[k] = q
+        hpos[q] = k
+        _sift_up(hkey, hid, hpos, k)
+        _sift_down(hkey, hid, hpos, hpos[q], size)
+    return size
+
+
+# -- the ring -------------------------------------------------------------------------------
+@njit(cache=True, inline="always")
+def _meeting_time(x, v, tl, L, N, p, t, h):
+    """Meeting time (within the step, > t allowed up to h) of pair p, both partners brought
+    to time t; inf if they separate or meet after h."""
+    a = p
+    b = p + 1
+    off = 0.0
+    if b == N:
+        b = 0
+        off = L
+    w = v[a] - v[b]
+    if w <= 0.0:
+        return math.inf
+    gap = (x[b] + v[b] * (t - tl[b]) + off) - (x[a] + v[a] * (t - tl[a]))
+    if gap < 0.0:
+        gap = 0.0
+    tm = t + gap / w
+    return tm if tm < h else math.inf
+
+
+@njit(cache=True)
+def _refresh(x, v, tl, L, N, p, t, h, hkey, hid, hpos, size):
+    tm = _meeting_time(x, v, tl, L, N, p, t, h)
+    if tm < math.inf:
+        return heap_set(hkey, hid, hpos, size, p, tm)
+    return heap_remove(hkey, hid, hpos, size, p)
+
+
+@njit(cache=True)
+def _sweep(x, v, tl, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
+    """Finish the previous step (bring every x to h_prev), apply the thermostat map
+    v <- a v + s xi, remove the centre-of-mass velocity if asked, and put every pair that
+    meets within the next step of length h into the (empty) heap.
+
+    Returns ``(heap size, energy injected)``. One pass over memory (plus one for the c.o.m.).
+    """
+    N = x.size
+    before = 0.0
+    after = 0.0
+    momentum = 0.0
+    for i in range(N):
+        if h_prev > 0.0:
+            x[i] += v[i] * (h_prev - tl[i])
+            tl[i] = 0.0
+        vi = v[i]
+        before += vi * vi
+        if s != 0.0:
+            vi = a * vi + s * rng.standard_normal()
+        else:
+            vi = a * vi
+        v[i] = vi
+        after += vi * vi
+        momentum += vi
+    if remove_com:
+        m = momentum / N
+        for i in range(N):
+            v[i] -= m
+        after -= N * m * m
+    size = 0
+    if h > 0.0:
+        # meeting times depend on relative velocities only: the c.o.m. shift changes none
+        for p in range(N):
+            tm = _meeting_time(x, v, tl, L, N, p, 0.0, h)
+            if tm < math.inf:
+                size = heap_set(hkey, hid, hpos, size, p, tm)
+    return size, 0.5 * (after - before)
+
+
+@njit(cache=True)
+def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
+               a_half, s_half, a_full, s_full, remove_com, rng,
+               hkey, hid, hpos, max_step, max_particle, stamp0):
+    """Advance the ring by ``n`` steps of length ``h`` (Strang splitting: half thermostat,
+    exact collisional streaming over h, full thermostat between steps, half at the end).
+
+    ``last[i]``: absolute time of particle i's last collision (TC model: a collision within
+    ``tc`` of either partner's previous one is elastic). ``pcount``/``pstamp``: per-particle
+    collision counts within the current step (stamp = global step index).
+
+    Returns ``(status, injected, dissipated, collisions, tc_elastic, info_time,
+    info_particle, info_count)``; ``tc_elastic`` counts the collisions the TC model made
+    elastic; status is OK or a COLLAPSE_* code, then the state is mid-step.
+    """
+    N = x.size
+    injected = 0.0
+    dissipated = 0.0
+    collisions = 0
+    tc_elastic = 0
+    size, inj = _sweep(x, v, tl, L, 0.0, h, a_half, s_half, remove_com, rng, hkey, hid, hpos)
+    injected += inj
+    for step in range(n):
+        tstep = t0 + step * h
+        stamp = stamp0 + step
+        in_step = 0
+        while size > 0:
+            t = hkey[0]
+            p = hid[0]
+            i = p
+            j = p + 1 if p + 1 < N else 0
+            x[i] += v[i] * (t - tl[i])
+            tl[i] = t
+            x[j] += v[j] * (t - tl[j])
+            tl[j] = t
+            tabs = tstep + t
+            re = r
+            if tc > 0.0 and (tabs - last[i] < tc or tabs - last[j] < tc):
+                re = 1.0
+                tc_elastic += 1
+            vi, vj, loss = collide_1d(v[i], v[j], re)
+            v[i] = vi
+            v[j] = vj
+            dissipated += loss
+            last[i] = tabs
+            last[j] = tabs
+            collisions += 1
+            in_step += 1
+            for q in (i, j):
+                if pstamp[q] != stamp:
+                    pstamp[q] = stamp
+                    pcount[q] = 0
+                pcount[q] += 1
+                if pcount[q] > max_particle:
+                    return COLLAPSE_PARTICLE, injected, dissipated, collisions, tc_elastic, tabs, q, in_step
+            if in_step > max_step:
+                return COLLAPSE_STEP, injected, dissipated, collisions, tc_elastic, tabs, i, in_step
+            size = heap_remove(hkey, hid, hpos, size, p)
+            size = _refresh(x, v, tl, L, N, p - 1 if p > 0 else N - 1, t, h, hkey, hid, hpos, size)
+            size = _refresh(x, v, tl, L, N, j, t, h, hkey, hid, hpos, size)
+        last_step = step == n - 1
+        size, inj = _sweep(x, v, tl, L, h, 0.0 if last_step else h,
+                           a_half if last_step else a_full, s_half if last_step else s_full,
+                           remove_com, rng, hkey, hid, hpos)
+        injected += inj
+    return OK, injected, dissipated, collisions, tc_elastic, 0.0, -1, 0
+
+
+@njit(cache=True)
+def free_chunk(x, v, n, a, b, l11, l21, l22, rng):
+    """Free particles: n steps of the exact joint Gaussian (x, v) transition
+    x <- x + b v + l11 z1, v <- a v + l21 z1 + l22 z2 (see thermostats.ou_free_flight).
+
+    Returns the energy injected, sum of (v'^2 - v^2)/2.
+    """
+    injected = 0.0
+    for _ in range(n):
+        for i in range(x.size):
+            vi = v[i]
+            z1 = rng.standard_normal() if l11 != 0.0 else 0.0
+            z2 = rng.standard_normal() if l22 != 0.0 else 0.0
+            x[i] += b * vi + l11 * z1
+            vn = a * vi + l21 * z1 + l22 * z2
+            injected += 0.5 * (vn * vn - vi * vi)
+            v[i] = vn
+    return injected
+
+
+def empty_heap(N: int):
+    """Heap arrays (keys, pair ids, positions) for a ring of N particles."""
+    return np.empty(N), np.empty(N, dtype=np.int64), np.full(N, -1, dtype=np.int64)

@@ -1,0 +1,282 @@
+"""The Bird/DSMC process of paper section III on the d-torus, d = 1, 2, 3.
+
+N unit-mass particles on [0, L)^d (periodic). Each step dt: the thermostat map of
+:mod:`langevin.thermostats` over dt (the exact Ornstein-Uhlenbeck transition of eq. lang1
+for ``langevin``), free flight x <- x + v dt (eq. lang2 with the new velocity), then the
+collisions of the chosen kernel (details and the order of the random draws in
+:mod:`langevin._bird_kernels`):
+
+``paper``
+    each particle, with probability p = dt/tau_c, collides with a partner within
+    minimum-image distance l drawn with probability proportional to |v_i - v_j|
+    (exactly, by rejection); the centre of mass is kept and v_i' - v_j' = r |g| e, e
+    uniform on the sphere (in d = 1 the rule of section II).
+``maxwell``
+    the inelastic Maxwell model: the same initiators and candidates, the partner drawn
+    uniformly (rate independent of g), v_i' = v_i - (1+r)/2 (g.s) s with s uniform.
+``hard_sphere``
+    standard inelastic hard-sphere DSMC (no-time-counter selection in cells of side
+    L/floor(L/l) >= l): a pair in a cell collides at rate sigma_T |g| / V_cell with the
+    total cross-section sigma_T = sigma^(d-1) pi^((d-1)/2) / Gamma((d+1)/2) (1, 2 sigma,
+    pi sigma^2), so the Boltzmann collision frequency is n sigma_T <|g|>, n = N/L^d;
+    tau_c is not used.
+
+Energy balance (exact for this scheme). With the ``langevin`` map v -> a v + s xi,
+s^2 = T_F (1 - a^2), the energy injected in a step has expectation
+(1/2) sum (a^2 - 1) |v|^2 + (N d/2) s^2 = N d (1 - a^2)(T_F - T)/2, T = sum |v|^2/(N d) at
+the start of the step, i.e. at the end of the previous one. Stationarity gives
+W = injected power = d (1 - a^2)(T_F - T_g)/(2 dt) with T_g averaged over step ends (what
+:meth:`Bird.advance` integrates), which tends to d (T_F - T_g)/tau as dt -> 0.
+"""
+from __future__ import annotations
+
+import itertools
+import math
+
+import numpy as np
+
+from . import _bird_kernels as K
+from .base import Chunk, ParticleModel
+from .thermostats import THERMOSTATS, coefficients
+
+#: largest cell grid, in cells per particle, a hard-sphere run may ask for (memory)
+MAX_CELLS_PER_PARTICLE = 16
+
+
+def sigma_total(d: int, sigma: float) -> float:
+    """Total cross-section of hard spheres of diameter sigma in d dimensions:
+    the integral of (g^.s)^+ sigma^(d-1) over the unit sphere (1, 2 sigma, pi sigma^2)."""
+    return sigma ** (d - 1) * math.pi ** ((d - 1) / 2) / math.gamma((d + 1) / 2)
+
+
+def cells_per_side(kernel: str, d: int, N: int, L: float, l: float) -> int:
+    """Cells per side of the cell list. ``paper``/``maxwell``: floor(L/l) (side >= l, so
+    the 3^d cells around a particle hold all its candidates), at most about one particle
+    per cell, and 1 when fewer than 3 would fit. ``hard_sphere``: floor(L/l), at least 1."""
+    n = max(1, int(math.floor(L / l)))
+    if kernel == "hard_sphere":
+        return n
+    n = min(n, max(1, int(math.floor(N ** (1.0 / d) + 1e-9))))
+    return n if n >= 3 else 1
+
+
+def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T0):
+    """Raise ValueError naming the first parameter out of range (value and allowed range)."""
+    def need(ok, name, value, allowed):
+        if not ok:
+            raise ValueError(f"{name} = {value!r}: must be {allowed}")
+    need(d in (1, 2, 3), "d", d, "1, 2 or 3")
+    need(isinstance(N, (int, np.integer)) and N >= 2, "N", N, "an integer >= 2")
+    for name, value in (("L", L), ("tau", tau), ("T_F", T_F), ("dt", dt), ("tau_c", tau_c),
+                        ("l", l), ("sigma", sigma)):
+        need(value > 0 and math.isfinite(value), name, value, "a finite number > 0")
+    need(0.0 <= r <= 1.0, "r", r, "in [0, 1]")
+    need(kernel in K.KERNELS, "kernel", kernel, "one of " + ", ".join(map(repr, K.KERNELS)))
+    need(thermostat in THERMOSTATS, "thermostat", thermostat,
+         "one of " + ", ".join(map(repr, THERMOSTATS)))
+    need(T0 is None or (T0 >= 0 and math.isfinite(T0)), "T0", T0, "a finite number >= 0")
+    if kernel != "hard_sphere":
+        need(tau_c >= dt, "tau_c", tau_c,
+             f">= dt = {dt!r} (p = dt/tau_c is the collision probability of a step)")
+    else:
+        n = cells_per_side(kernel, d, N, L, l)
+        need(n ** d <= MAX_CELLS_PER_PARTICLE * N + 1000, "l", l,
+             f">= L/{int((MAX_CELLS_PER_PARTICLE * N + 1000) ** (1 / d))} for hard_sphere "
+             f"(l is the DSMC cell side; {n}^{d} cells for N = {N} particles is too many)")
+
+
+class Bird(ParticleModel):
+    """The Bird/DSMC process (module docstring; paper section III).
+
+    Parameters
+    ----------
+    d, N, L : int, int, float
+        Dimension, number of particles, side of the torus (the paper keeps N/L^d = 1).
+    tau, T_F : float
+        Relaxation time and temperature of the bath (eq. lang1).
+    r : float
+        Restitution coefficient in [0, 1].
+    dt : float
+        Time step.
+    tau_c : float
+        Imposed collision time: p = dt/tau_c (``paper``, ``maxwell``); >= dt.
+    l : float
+        Collision range (``paper``, ``maxwell``); DSMC cell side (``hard_sphere``).
+    kernel : {"paper", "hard_sphere", "maxwell"}
+    sigma : float
+        Diameter, ``hard_sphere`` only (sets the collision frequency).
+    thermostat : str
+        One of :data:`langevin.thermostats.THERMOSTATS`.
+    T0 : float, optional
+        Initial temperature per component (default T_F): velocities Gaussian, positions
+        uniform.
+    seed : int or numpy.random.SeedSequence
+        Root of the two streams spawned from it: initial state, dynamics.
+    """
+
+    def __init__(self, *, d, N, L, tau, T_F, r, dt, tau_c, l, kernel="paper", sigma=1.0,
+                 thermostat="langevin", T0=None, seed=0):
+        validate(d=d, N=N, L=L, tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c, l=l,
+                 kernel=kernel, sigma=sigma, thermostat=thermostat, T0=T0)
+        self.d, self.N, self.L = int(d), int(N), float(L)
+        self.tau, self.T_F, self.r, self.dt = float(tau), float(T_F), float(r), float(dt)
+        self.tau_c, self.l, self.kernel, self.sigma = float(tau_c), float(l), kernel, float(sigma)
+        self.thermostat = thermostat
+        self.T0 = self.T_F if T0 is None else float(T0)
+        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+        init, dyn = (np.random.default_rng(s) for s in ss.spawn(2))
+        self.x = init.random((self.N, self.d)) * self.L
+        self.v = init.standard_normal((self.N, self.d)) * math.sqrt(self.T0)
+        self.rng = dyn
+        self.t = 0.0
+        self.a, self.s, self.remove_com = coefficients(thermostat, self.dt, self.tau, self.T_F)
+        self.p = self.dt / self.tau_c if kernel != "hard_sphere" else 0.0
+        self.nc = cells_per_side(kernel, self.d, self.N, self.L, self.l)
+        self.rate = (sigma_total(self.d, self.sigma) * self.dt / (self.L / self.nc) ** self.d
+                     if kernel == "hard_sphere" else 0.0)
+        self._kernel = K.KERNELS[kernel]
+        N = self.N
+        self._cell_of = np.empty(N, np.int64)
+        self._start = np.empty(self.nc ** self.d + 1, np.int64)
+        self._order = np.empty(N, np.int64)
+        self._cand = np.empty(N, np.int64)
+        self._gw = np.empty(N)
+        self._init = np.empty(N, np.int64)
+        self._e = np.empty(self.d)
+
+    def advance(self, n: int) -> Chunk:
+        """Make ``n`` steps; the chunk's kinetic integral is sum over steps of
+        KE(end of step) dt, so T_g is the average over step ends."""
+        inj, diss, ncoll, kin, _ = K.advance(
+            self.x, self.v, int(n), self.dt, self.L, self.l, self.nc, self.a, self.s,
+            self.remove_com, self.p, self.r, self._kernel, self.rate, self.rng,
+            self._cell_of, self._start, self._order, self._cand, self._gw, self._init,
+            self._e, self.kinetic_energy())
+        self.t += n * self.dt
+        return Chunk(steps=int(n), time=n * self.dt, injected=inj, dissipated=diss,
+                     collisions=int(ncoll), kinetic_integral=kin)
+
+    def stationary_injection(self, T_g: float) -> float:
+        """Injected power per particle predicted by the exact balance of the ``langevin``
+        map at granular temperature T_g: d (1 - a^2)(T_F - T_g) / (2 dt) (module doc)."""
+        if self.thermostat != "langevin":
+            raise ValueError(f"thermostat = {self.thermostat!r}: the balance is derived for 'langevin'")
+        return self.d * (1.0 - self.a ** 2) * (self.T_F - T_g) / (2.0 * self.dt)
+
+
+def step_reference(sim: Bird) -> tuple[float, float, int]:
+    """One step of ``sim`` in plain numpy: the same algorithm and the same random draws
+    in the same order as the numba kernel (so it must give the same state), written
+    without cell lists tricks beyond a sort. For tests and the speed benchmark.
+    Returns (injected, dissipated, collisions)."""
+    x, v, rng = sim.x, sim.v, sim.rng
+    N, d = x.shape
+    L, nc = sim.L, sim.nc
+    before = float(np.sum(v * v))
+    if sim.s != 0.0:
+        v[:] = sim.a * v + sim.s * rng.standard_normal((N, d))
+    else:
+        v *= sim.a
+    if sim.remove_com:
+        v -= v.mean(axis=0)
+    injected = 0.5 * (float(np.sum(v * v)) - before)
+    x += v * sim.dt
+    q = np.floor(x * (nc / L)).astype(np.int64) % nc
+    cell = np.zeros(N, np.int64)
+    for k in range(d):
+        cell = cell * nc + q[:, k]
+    order = np.argsort(cell, kind="stable")
+    start = np.concatenate([[0], np.cumsum(np.bincount(cell, minlength=nc ** d))])
+    members = [order[start[c]:start[c + 1]] for c in range(nc ** d)]
+    diss, ncoll = 0.0, 0
+    if sim.kernel == "hard_sphere":
+        for c in range(nc ** d):
+            mem = members[c]
+            m = mem.size
+            if m < 2:
+                continue
+            G = 2.0 * math.sqrt(0.5 * float(np.sum(v[mem] * v[mem])))
+            if G == 0.0:
+                continue
+            for _ in range(rng.poisson(0.5 * m * (m - 1) * sim.rate * G)):
+                ia = int(rng.random() * m)
+                ib = int(rng.random() * (m - 1))
+                ib += ib >= ia
+                i, j = mem[ia], mem[ib]
+                g = v[i] - v[j]
+                if rng.random() * G < np.linalg.norm(g):
+                    s = _impact_reference(g, rng)
+                    diss += _along_reference(v, i, j, sim.r, s)
+                    ncoll += 1
+        return injected, diss, ncoll
+    for i in np.nonzero(rng.random(N) < sim.p)[0]:
+        if nc >= 3:
+            home = q[i]
+            near = [c for c in {sum(((home[k] + o[k]) % nc) * nc ** (d - 1 - k) for k in range(d))
+                                for o in itertools.product((-1, 0, 1), repeat=d)}]
+            pool = np.concatenate([members[c] for c in near])
+        else:
+            pool = np.arange(N)
+        dx = x[pool] - x[i]
+        dx -= L * np.floor(dx / L + 0.5)
+        cand = np.sort(pool[((dx * dx).sum(axis=1) < sim.l ** 2) & (pool != i)])
+        k = cand.size
+        if k == 0:
+            continue
+        if sim.kernel == "paper":
+            gw = np.linalg.norm(v[i] - v[cand], axis=1)
+            G = gw.max()
+            if G == 0.0:
+                continue
+            while True:
+                u = int(rng.random() * k)
+                if rng.random() * G < gw[u]:
+                    break
+            j = cand[u]
+            g = v[i] - v[j]
+            if d == 1:
+                h = 0.5 * (1.0 + sim.r) * g
+                v[i] -= h
+                v[j] += h
+            else:
+                e = rng.standard_normal(d)
+                e /= math.sqrt(float(e @ e))
+                V = 0.5 * (v[i] + v[j])
+                h = 0.5 * sim.r * math.sqrt(float(g @ g))
+                v[i], v[j] = V + h * e, V - h * e
+            diss += 0.25 * (1.0 - sim.r ** 2) * float(g @ g)
+        else:
+            j = cand[int(rng.random() * k)]
+            if d > 1:
+                s = rng.standard_normal(d)
+                s /= math.sqrt(float(s @ s))
+            else:
+                s = np.ones(1)
+            diss += _along_reference(v, i, j, sim.r, s)
+        ncoll += 1
+    return injected, diss, ncoll
+
+
+def _along_reference(v, i, j, r, s):
+    gs = float((v[i] - v[j]) @ s)
+    v[i] -= 0.5 * (1.0 + r) * gs * s
+    v[j] += 0.5 * (1.0 + r) * gs * s
+    return 0.25 * (1.0 - r * r) * gs * gs
+
+
+def _impact_reference(g, rng):
+    """Contact direction with density proportional to (g^.s)^+ (hard spheres)."""
+    d = g.size
+    u = g / np.linalg.norm(g)
+    if d == 1:
+        return np.sign(u)
+    if d == 2:
+        b = 2.0 * rng.random() - 1.0
+        return math.sqrt(1.0 - b * b) * u + b * np.array([-u[1], u[0]])
+    k = int(np.argmin(np.abs(u)))
+    p = np.cross(np.eye(3)[k], u)
+    p /= np.linalg.norm(p)
+    qv = np.cross(u, p)
+    rho = math.sqrt(rng.random())
+    phi = 2.0 * math.pi * rng.random()
+    return math.sqrt(1.0 - rho * rho) * u + rho * math.cos(phi) * p + rho * math.sin(phi) * qv

@@ -1,0 +1,153 @@
+"""The 1D inelastic hard-rod ring driven by a thermostat (paper section II).
+
+N point rods of unit mass on a ring of length L. Between collisions each obeys
+dv = -v/tau dt + sqrt(2 T_F/tau) dW (eq. lang1), dx = v dt (eq. lang2); neighbours collide
+with restitution r (section II, rule c). The time step dt is split (Strang):
+
+    half thermostat (exact OU over dt/2) -> exact event-driven streaming over dt -> half thermostat
+
+Consecutive half-steps merge into one exact OU map over dt, so a step draws one normal per
+particle. What this costs: velocities are exact at every step boundary in the absence of
+collisions; the coupling between the bath and the collisions is split with a local error
+O(dt^2) per unit time (second order, measured in benchmarks/). Positions move ballistically
+within a step, so for dt >~ tau the displacement over a step is that of a free flight at the
+bath velocity (variance T_F dt^2), not the OU one (2 T_F tau dt): spatial observables then
+need dt << tau (the run records a warning). With ``collisions = False`` the particles are free
+and move by the exact joint (x, v) Gaussian transition for any dt.
+
+Stationary energy balance of this scheme (exact in expectation): with T_g the mean of
+v^2 at step boundaries, the power injected by the Langevin bath is
+    P_in = (T_F - T_g) sinh(dt/tau) / dt   (-> (T_F - T_g)/tau, eq. relazionewt, as dt -> 0),
+and in a stationary state it equals W, the power dissipated in collisions.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scenes.spec import Param, SceneError, validate_table
+
+from . import _ring_kernels as K
+from .base import Chunk, InelasticCollapse, ParticleModel
+from .thermostats import THERMOSTATS, coefficients, ou_free_flight
+
+PARAMS = {
+    "N": Param(int, low=2, doc="number of rods"),
+    "L": Param(float, None, low=0, low_open=True, doc="ring length (default N: density 1)"),
+    "tau": Param(float, 1.0, low=0, low_open=True, doc="bath relaxation time (inf allowed)"),
+    "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
+    "r": Param(float, low=0, high=1, doc="restitution coefficient"),
+    "dt": Param(float, low=0, low_open=True, doc="time step"),
+    "thermostat": Param(str, "langevin", choices=THERMOSTATS[:4], doc="driving"),
+    "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
+    "tc": Param(float, 0.0, low=0, doc="TC model time: a collision within tc of a partner's previous one is elastic (0: off)"),
+    "collisions": Param(bool, True, doc="false: free particles (exact joint (x, v) update)"),
+    "max_collisions": Param(int, None, low=1, doc="collapse bound: collisions in one step (default 100 N + 10^4)"),
+    "max_particle_collisions": Param(int, 1000, low=1, doc="collapse bound: collisions of one particle in one step"),
+}
+
+
+def check(params: dict) -> None:
+    """Cross-parameter checks (keys prefixed as in a scene)."""
+    if not params["collisions"] and params["thermostat"] == "kicks":
+        raise SceneError("params.thermostat = 'kicks': needs collisions = true (the kicks thermostat "
+                         "removes the centre-of-mass velocity of an interacting gas); use 'langevin', "
+                         "'white_noise' or 'none' for free particles")
+    if params["thermostat"] == "none" and params["T0"] == 0.0:
+        raise SceneError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
+                         "T0 must be > 0")
+
+
+class Ring(ParticleModel):
+    """The driven ring. Keyword arguments are the entries of :data:`PARAMS`, plus ``seed``
+    (int or ``np.random.SeedSequence``: the initial state and the dynamics use two streams
+    spawned from it).
+
+    The initial state is N independent uniform positions and Gaussian velocities of
+    variance T0 (centre-of-mass velocity removed for ``kicks`` and ``none``, which conserve
+    momentum).
+    """
+
+    d = 1
+
+    def __init__(self, *, seed=0, **params):
+        p = validate_table("Ring", params, PARAMS)
+        check(p)
+        self.params = p
+        self.N, self.r, self.dt = p["N"], p["r"], p["dt"]
+        self.L = float(p["N"]) if p["L"] is None else p["L"]
+        self.tau, self.T_F = p["tau"], p["T_F"]
+        self.thermostat = p["thermostat"]
+        self.T0 = self.T_F if p["T0"] is None else p["T0"]
+        self.tc = p["tc"]
+        self.max_step = p["max_collisions"] or 100 * self.N + 10_000
+        self.max_particle = p["max_particle_collisions"]
+        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
+        init, dyn = ss.spawn(2)
+        g = np.random.default_rng(init)
+        self.x = np.sort(g.uniform(0.0, self.L, self.N))
+        self.v = math.sqrt(self.T0) * g.standard_normal(self.N)
+        if self.thermostat in ("kicks", "none"):
+            self.v -= self.v.mean()
+        self.rng = np.random.default_rng(dyn)
+        self.t = 0.0
+        self.steps = 0
+        self.tl = np.zeros(self.N)
+        self.last = np.full(self.N, -np.inf)
+        self.pcount = np.zeros(self.N, dtype=np.int64)
+        self.pstamp = np.full(self.N, -1, dtype=np.int64)
+        self.heap = K.empty_heap(self.N)
+        self.half = coefficients(self.thermostat, 0.5 * self.dt, self.tau, self.T_F)
+        self.full = coefficients(self.thermostat, self.dt, self.tau, self.T_F)
+        self.warnings = []
+        if p["collisions"] and self.dt > 0.1 * self.tau:
+            self.warnings.append(
+                f"dt/tau = {self.dt / self.tau:.3g}: streaming is ballistic within a step, so "
+                "velocities are right but positions (msd, D, clustering) need dt << tau")
+
+    def advance(self, n: int) -> Chunk:
+        """Make ``n`` steps; raises :class:`InelasticCollapse` if a collapse bound is passed."""
+        if not self.params["collisions"]:
+            return self._advance_free(n)
+        (a_h, s_h, com), (a_f, s_f, _) = self.half, self.full
+        status, inj, diss, ncoll, n_tc, t_fail, i_fail, count = K.ring_chunk(
+            self.x, self.v, self.tl, self.last, self.pcount, self.pstamp, self.L, self.r, self.tc,
+            self.t, self.dt, n, a_h, s_h, a_f, s_f, com, self.rng, *self.heap,
+            self.max_step, self.max_particle, self.steps)
+        if status != K.OK:
+            stamp = self.steps + int((t_fail - self.t) // self.dt)
+            raise InelasticCollapse(t_fail, self._cluster(i_fail, stamp), count,
+                                    f"max_collisions = {self.max_step} per step"
+                                    if status == K.COLLAPSE_STEP else
+                                    f"max_particle_collisions = {self.max_particle} for one particle")
+        self.t += n * self.dt
+        self.steps += n
+        return Chunk(n, n * self.dt, inj, diss, ncoll, tc_elastic=n_tc)
+
+    def _advance_free(self, n: int) -> Chunk:
+        if self.thermostat == "langevin" and math.isfinite(self.tau):
+            a, b, Lc = ou_free_flight(self.dt, self.tau, self.T_F)
+        else:  # white noise (velocity diffusion D = T_F/tau) or no bath: exact as well
+            Dv = 0.0 if self.thermostat == "none" or not math.isfinite(self.tau) else self.T_F / self.tau
+            h = self.dt
+            var_x, cov, var_v = 2 * Dv * h ** 3 / 3, Dv * h ** 2, 2 * Dv * h
+            l11 = math.sqrt(var_x)
+            l21 = cov / l11 if l11 > 0 else 0.0
+            a, b, Lc = 1.0, h, np.array([[l11, 0.0], [l21, math.sqrt(max(var_v - l21 ** 2, 0.0))]])
+        inj = K.free_chunk(self.x, self.v, n, a, b, Lc[0, 0], Lc[1, 0], Lc[1, 1], self.rng)
+        self.t += n * self.dt
+        self.steps += n
+        return Chunk(n, n * self.dt, inj, 0.0, 0)
+
+    def _cluster(self, i: int, stamp: int) -> list[int]:
+        """Particle i and its neighbours that also collided in the failing step (at most 10 a side)."""
+        out = [i]
+        for direction in (-1, 1):
+            k = i
+            for _ in range(10):
+                k = (k + direction) % self.N
+                if self.pstamp[k] != stamp or k in out:
+                    break
+                out.append(k)
+        return sorted(out)

@@ -1,0 +1,217 @@
+"""N interacting velocities of the mean-field model (paper eq. angelo1).
+
+    dv_i = -v_i / tau dt + (1/N) sum_j g(v_i - v_j) dt + sqrt(2 T_F / tau) dW_i
+
+The mean-field force F_i = (1/N) sum_j g(v_i - v_j) never costs O(N^2):
+
+``"linear"``   g = -gamma u: F_i = -gamma (v_i - <v>), exact, O(N).
+``"sorted"``   g = -sign(u) x (polynomial in |u| on [0, u_c) and on [u_c, inf), integer
+               powers: linear, two-regime with beta' = 0 or 1): one sort and prefix sums,
+               exact to round-off, O(N log N).
+``"fft"``      any g: cloud-in-cell deposit of the N velocities on ``bins`` nodes over
+               [min v, max v], FFT convolution with g at the node lags, linear interpolation
+               back. This is the bilinear interpolant of g(x - y) at (v_i, v_j), so for a
+               twice-differentiable g the error is at most (Delta^2 / 4) sup|g''|,
+               Delta = (max v - min v) / (bins - 1); a kink of g (two-regime at u_c) adds
+               O(Delta^2) jump(g') max P. Momentum (sum F_i) is conserved to round-off.
+
+Time stepping (Strang splitting, A = exact Ornstein-Uhlenbeck flow of the bath over h/2 by
+:func:`langevin.thermostats.apply`, B = the force flow over h)::
+
+    A(h/2) B(h) A(h/2)
+
+B is exact for the linear force and the explicit midpoint rule (two force evaluations)
+otherwise. Consecutive half steps A(h/2) A(h/2) are merged into one exact A(h) (the same
+law, one normal per particle per step). Declared orders, measured in
+``tests/test_meanfield_particles.py``: weak order 2, strong order 1 (additive noise: the
+force sees the path only at mid steps).
+"""
+from __future__ import annotations
+
+import math
+from typing import Callable
+
+import numpy as np
+
+from langevin import thermostats
+
+from . import _kernels
+from .forces import Force
+
+WEAK_ORDER = 2.0
+STRONG_ORDER = 1.0
+FORCE_METHODS = ("auto", "linear", "sorted", "fft")
+
+
+def force_method(force: Force, method: str = "auto") -> str:
+    """The mean-field method used for ``force``: ``auto`` picks the exact one available."""
+    if method not in FORCE_METHODS:
+        raise ValueError(f"method = {method!r}: must be one of {', '.join(FORCE_METHODS)}")
+    if method == "auto":
+        return "linear" if force.gamma is not None else ("sorted" if force.pieces else "fft")
+    if method == "linear" and force.gamma is None:
+        raise ValueError(f"method = 'linear': g = {force.name} is not linear")
+    if method == "sorted" and force.pieces is None:
+        raise ValueError(f"method = 'sorted': g = {force.name} is not piecewise polynomial "
+                         "with integer powers; use 'fft'")
+    return method
+
+
+def mean_field_force(v: np.ndarray, force: Force, method: str = "auto", bins: int = 4096,
+                     out: np.ndarray | None = None) -> np.ndarray:
+    """F_i = (1/N) sum_j g(v_i - v_j) (the collision term of eq. angelo1).
+
+    Parameters
+    ----------
+    v : ndarray, shape (N,)
+        Velocities.
+    force : Force
+        The collision force g.
+    method : {"auto", "linear", "sorted", "fft"}
+        See the module docstring; ``auto`` takes the exact method where there is one.
+    bins : int
+        Grid nodes of the ``fft`` method (>= 2).
+    out : ndarray, shape (N,), optional
+        Written in place and returned.
+    """
+    method = force_method(force, method)
+    out = np.empty_like(v) if out is None else out
+    if method == "linear":
+        _kernels.linear_force(v, force.gamma, out)
+    elif method == "sorted":
+        p = force.pieces
+        _kernels.sorted_force(v, np.argsort(v), p.u_c, p.inner, p.outer, out)
+    else:
+        if bins < 2:
+            raise ValueError(f"bins = {bins!r}: must be an integer >= 2")
+        lo, hi = float(v.min()), float(v.max())
+        delta = (hi - lo) / (bins - 1) if hi > lo else 1.0
+        rho = np.empty(bins)
+        _kernels.deposit(v, lo, delta, rho)
+        _kernels.interpolate(v, lo, delta, force.convolve(rho, delta), out)
+    return out
+
+
+def direct_force(v: np.ndarray, force: Force, chunk: int = 512) -> np.ndarray:
+    """The plain O(N^2) numpy sum (1/N) sum_j g(v_i - v_j): the reference for tests and
+    benchmarks (rows in chunks to bound memory)."""
+    out = np.empty_like(v)
+    for a in range(0, v.size, chunk):
+        out[a:a + chunk] = force(v[a:a + chunk, None] - v[None, :]).sum(axis=1) / v.size
+    return out
+
+
+class Stepper:
+    """The Strang splitting A(h/2) B(h) A(h/2) for one force, step and bath.
+
+    Parameters
+    ----------
+    force : Force
+    h, tau, T_F : float
+        Time step, bath relaxation time, bath temperature (all > 0).
+    method, bins : see :func:`mean_field_force`.
+    """
+
+    def __init__(self, force: Force, h: float, tau: float, T_F: float, method: str = "auto",
+                 bins: int = 4096):
+        for key, val in (("dt", h), ("tau", tau), ("T_F", T_F)):
+            if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
+                raise ValueError(f"{key} = {val!r}: must be a finite number > 0")
+        self.method = force_method(force, method)
+        if self.method != "linear" and h * force.lipschitz > 1.0:
+            raise ValueError(f"dt = {h!r}: must be <= 1 / sup|g'| = {1.0 / force.lipschitz:.4g} "
+                             f"for the explicit force step of g = {force.name}")
+        self.force, self.h, self.tau, self.T_F, self.bins = force, h, tau, T_F, bins
+        self.half = thermostats.coefficients("langevin", 0.5 * h, tau, T_F)[:2]
+        self.full = thermostats.coefficients("langevin", h, tau, T_F)[:2]
+
+    def kick(self, v: np.ndarray, k1: np.ndarray, k2: np.ndarray) -> None:
+        """B(h): the force flow over h, in place (``k1``, ``k2`` are work arrays)."""
+        if self.method == "linear":
+            _kernels.relax_to_mean(v, math.exp(-self.force.gamma * self.h))
+            return
+        mean_field_force(v, self.force, self.method, self.bins, out=k1)
+        _kernels.axpy(v, 0.5 * self.h, k1, k2)
+        mean_field_force(k2, self.force, self.method, self.bins, out=k1)
+        _kernels.axpy(v, self.h, k1, v)
+
+    def advance(self, v: np.ndarray, n_steps: int, rng: np.random.Generator) -> None:
+        """``n_steps`` steps in place, the inner half steps merged (one normal per step)."""
+        if n_steps <= 0:
+            return
+        k1, k2 = np.empty_like(v), np.empty_like(v)
+        thermostats.apply(v, *self.half, False, rng)
+        for k in range(n_steps):
+            self.kick(v, k1, k2)
+            thermostats.apply(v, *(self.half if k == n_steps - 1 else self.full), False, rng)
+
+    def advance_path(self, v: np.ndarray, xi: np.ndarray) -> None:
+        """Steps along given noise: ``xi`` of shape (2 n_steps, N) holds the standard normals
+        of every half step A(h/2), so that paths at different h can be coupled (the
+        half-step normals of h combine two of h/2 as (a xi_1 + xi_2) / sqrt(1 + a^2),
+        a = exp(-h / (4 tau)), see :func:`coarsen`)."""
+        k1, k2 = np.empty_like(v), np.empty_like(v)
+        a, s = self.half
+        for k in range(xi.shape[0] // 2):
+            _kernels.ou_given(v, a, s, xi[2 * k])
+            self.kick(v, k1, k2)
+            _kernels.ou_given(v, a, s, xi[2 * k + 1])
+
+
+def coarsen(xi: np.ndarray, h_fine: float, tau: float) -> np.ndarray:
+    """Half-step normals of step 2 h_fine from those of step h_fine (shape (2n, N) -> (n, N)).
+
+    Two exact OU half steps of h_fine/2 with normals xi_1, xi_2 add up to one of h_fine
+    with noise a s xi_1 + s xi_2 = s' (a xi_1 + xi_2) / sqrt(1 + a^2), a = exp(-h_fine/(2 tau)),
+    since s'^2 = s^2 (1 + a^2): the same Brownian path seen at the coarser step.
+    """
+    a = math.exp(-0.5 * h_fine / tau)
+    return (a * xi[0::2] + xi[1::2]) / math.sqrt(1.0 + a * a)
+
+
+def linear_stationary_variance(gamma: float, h: float, tau: float, T_F: float,
+                               N: float = math.inf) -> float:
+    """Exact stationary Var v_i of the splitting for g = -gamma u, N particles.
+
+    <v> performs the bath's exact OU walk with noise variance s^2 / N, so Var <v> = T_F / N;
+    the deviations w_i = v_i - <v> obey w' = c x (x w + s xi1) + s xi2 per step
+    (x = exp(-h / 2 tau), c = exp(-gamma h)) with noise reduced by (1 - 1/N), so
+    Var w = (1 - 1/N) s^2 (1 + x^2 c^2) / (1 - x^4 c^2), s^2 = T_F (1 - x^2). As h -> 0:
+    T_F / N + (1 - 1/N) T_F / (1 + gamma tau), the continuous-time law.
+    """
+    x2 = math.exp(-h / tau)
+    c2 = math.exp(-2.0 * gamma * h)
+    s2 = -T_F * math.expm1(-h / tau)
+    var_w = s2 * (1.0 + x2 * c2) / -math.expm1(-2.0 * h / tau - 2.0 * gamma * h)
+    inv_n = 0.0 if math.isinf(N) else 1.0 / N
+    return T_F * inv_n + (1.0 - inv_n) * var_w
+
+
+def simulate(v: np.ndarray, stepper: Stepper, rng: np.random.Generator, *, burn_in_steps: int,
+             n_samples: int, every: int, on_sample: Callable[[np.ndarray], None],
+             progress=None) -> int:
+    """Burn in, then call ``on_sample(v)`` every ``every`` steps ``n_samples`` times.
+
+    Polls ``progress.stop`` between chunks; returns the number of samples taken.
+    """
+    if progress is not None:
+        progress.total = burn_in_steps + n_samples * every
+        progress.label = "meanfield particles"
+    chunk = max(1, min(burn_in_steps, 1000))
+    done = 0
+    while done < burn_in_steps:
+        n = min(chunk, burn_in_steps - done)
+        stepper.advance(v, n, rng)
+        done += n
+        if progress is not None:
+            progress.update(done)
+            if progress.stop:
+                return 0
+    for k in range(n_samples):
+        stepper.advance(v, every, rng)
+        on_sample(v)
+        if progress is not None:
+            progress.update(burn_in_steps + (k + 1) * every)
+            if progress.stop:
+                return k + 1
+    return n_samples

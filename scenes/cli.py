@@ -1,0 +1,94 @@
+"""The ``granular`` command.
+
+    granular run [SCENE.toml] -o DIR     run a scene (default: the embedded Fig. 8 scene)
+    granular describe [MODEL]            list the models, or one model's keys and observables
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from importlib import resources
+
+from . import scene as S
+from .progress import Progress
+from .spec import REQUIRED, SceneError
+
+
+def default_scene() -> str:
+    """The embedded default scene (TOML text)."""
+    return resources.files("scenes").joinpath("defaults/default.toml").read_text()
+
+
+def _run(args) -> int:
+    try:
+        scene = S.load(args.scene if args.scene else default_scene())
+    except SceneError as err:
+        print(f"granular: bad scene: {err}", file=sys.stderr)
+        return 2
+    progress = Progress(1.0, label=scene.model, enabled=None if not args.quiet else False)
+    try:
+        result = S.run(scene, progress)
+    except Exception as err:  # the partial result is still written
+        result = getattr(err, "result", None)
+        if result is not None:
+            S.write(result, args.out)
+            print(f"granular: {result['error']}\npartial result written to {args.out}/result.json",
+                  file=sys.stderr)
+            return 1
+        raise
+    path = S.write(result, args.out)
+    for name, obs in result["observables"].items():
+        if isinstance(obs, dict) and "value" in obs:
+            print(f"{name:>16} = {obs['value']:.6g} ± {obs['stderr']:.2g}")
+    for w in result.get("warnings", []):
+        print(f"warning: {w}", file=sys.stderr)
+    print(f"{result['status']}: {path} ({result['wall_time']:.1f} s)")
+    return 0 if result["status"] == "ok" else 130
+
+
+def _describe(args) -> int:
+    if not args.model:
+        for name in sorted(S.REGISTRY):
+            print(f"{name:>10}  {S.model(name).doc}")
+        return 0
+    try:
+        m = S.model(args.model)
+    except SceneError as err:
+        print(f"granular: {err}", file=sys.stderr)
+        return 2
+    print(f"model = {m.name!r}: {m.doc}\n[params]")
+    for key, p in m.params.items():
+        default = "required" if p.default is REQUIRED else f"default {p.default!r}"
+        print(f"  {key:<24} {p.allowed()}; {default}. {p.doc}")
+    if m.time is not None:
+        print("[time]")
+        for key, p in m.time.items():
+            default = "required" if p.default is REQUIRED else f"default {p.default!r}"
+            print(f"  {key:<24} {p.allowed()}; {default}. {p.doc}")
+    print("[observe]")
+    for name, opts in m.observables.items():
+        print(f"  {name}" + (" { " + ", ".join(f"{k}: {p.allowed()}" for k, p in opts.items()) + " }"
+                             if opts else ""))
+    return 0
+
+
+def main(argv=None) -> int:
+    parser = argparse.ArgumentParser(prog="granular", description="Kinetic models of driven granular gases.")
+    sub = parser.add_subparsers(dest="command", required=True)
+    p = sub.add_parser("run", help="run one scene")
+    p.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded Fig. 8 scene)")
+    p.add_argument("-o", "--out", default="out", help="output folder (default: out)")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_run)
+    p = sub.add_parser("describe", help="list models, or the keys of one model")
+    p.add_argument("model", nargs="?")
+    p.set_defaults(func=_describe)
+    p = sub.add_parser("default-scene", help="print the embedded default scene")
+    p.set_defaults(func=lambda a: print(default_scene()) or 0)
+    args = parser.parse_args(argv)
+    return args.func(args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

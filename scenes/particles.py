@@ -1,0 +1,111 @@
+"""What the particle-model scenes (ring, kadanoff, bird) share: the [time] table, the
+time-series observables, and the run that builds only the observers a scene asks for."""
+from __future__ import annotations
+
+import math
+
+from langevin import observables as O
+from langevin.driver import simulate
+
+from .spec import Param, SceneError
+
+TIME = {
+    "burn_in": Param(float, 0.0, low=0, doc="time discarded before measuring"),
+    "duration": Param(float, low=0, low_open=True, doc="measured time"),
+    "sample_every": Param(float, None, low=0, low_open=True,
+                          doc="time between samples of the state (default: duration/2000, at least one step)"),
+}
+
+_PARTICLES = Param(int, 1000, low=2, doc="particles tracked (a subset, evenly spaced in label)")
+
+OBSERVABLES = {
+    "T_g": {},
+    "W": {},
+    "injected_power": {},
+    "collision_rate": {},
+    "tc_fraction": {},
+    "velocity_pdf": {"bins": Param(int, 101, low=3, doc="histogram bins"),
+                     "vmax": Param(float, 6.0, low=0, low_open=True,
+                                   doc="histogram range +-vmax sqrt(T_ref), T_ref = max(T_F, T0)")},
+    "density_profile": {"bins": Param(int, 50, low=1, doc="bins along the system"),
+                        "snapshots": Param(int, 4, low=1, doc="snapshots spread over the run")},
+    "msd": {"particles": _PARTICLES,
+            "max_lag": Param(float, 0.25, low=0, high=1, low_open=True, doc="largest lag, fraction of the run")},
+    "D": {"particles": _PARTICLES,
+          "max_lag": Param(float, 0.25, low=0, high=1, low_open=True, doc="largest lag, fraction of the run"),
+          "fit_from": Param(float, 0.5, low=0, high=1, high_open=True, doc="slope fitted on lags from this fraction of max_lag")},
+    "vacf": {"particles": _PARTICLES,
+             "max_lag": Param(float, 0.1, low=0, high=1, low_open=True, doc="largest lag, fraction of the run")},
+    "energy_series": {},
+}
+
+
+def sample_every(scene, dt: float | None) -> float:
+    """The sampling interval: as given, else duration/2000 (at least one step)."""
+    given = scene.time["sample_every"]
+    every = given if given is not None else scene.time["duration"] / 2000
+    if dt is not None:
+        every = max(every, dt)
+    if every > scene.time["duration"]:
+        raise SceneError(f"time.sample_every = {every!r}: must not exceed time.duration = "
+                         f"{scene.time['duration']!r}")
+    return every
+
+
+def run(scene, progress, sim, T_ref: float, extra=None):
+    """Run ``sim`` for the scene's [time] table and return the observables asked for.
+
+    ``extra(observe, sim, n_chunks) -> {name: Observer}`` adds model-specific observers
+    (e.g. the spatial ones); an observer's ``result()`` gives its observable.
+    """
+    obs = scene.observe
+    every = sample_every(scene, sim.dt)
+    if sim.dt is None:          # event driven: a 'step' is one sampling interval
+        sim.dt = every
+    n_steps = max(1, int(round(every / sim.dt)))
+    n_chunks = max(1, int(round(scene.time["duration"] / (n_steps * sim.dt))))
+    series = {"T_g": O.granular_temperature, "W": O.dissipated_power,
+              "injected_power": O.injected_power, "collision_rate": O.collision_rate, "tc_fraction": O.tc_fraction}
+    observers = {name: make() for name, make in series.items() if name in obs}
+    if "velocity_pdf" in obs:
+        o = obs["velocity_pdf"]
+        observers["velocity_pdf"] = O.VelocityPdf(o["bins"], o["vmax"], T_ref)
+    if "density_profile" in obs:
+        o = obs["density_profile"]
+        observers["density_profile"] = O.DensityProfile(sim.L, o["bins"], o["snapshots"], n_chunks)
+    traj = [obs[k] for k in ("msd", "D", "vacf") if k in obs]
+    if traj:
+        observers["_trajectories"] = O.Trajectories(
+            sim.N, max(t["particles"] for t in traj),
+            want_x="msd" in obs or "D" in obs, want_v="vacf" in obs)
+    if "energy_series" in obs:
+        observers["energy_series"] = O.EnergySeries()
+    if extra is not None:
+        observers.update(extra(obs, sim, n_chunks))
+
+    def results():
+        out = {}
+        for name, observer in observers.items():
+            if name != "_trajectories":
+                out[name] = observer.result()
+        tr = observers.get("_trajectories")
+        if tr is not None and len(tr.ts) > 2:
+            if "msd" in obs:
+                out["msd"] = tr.msd(obs["msd"]["max_lag"])
+            if "D" in obs:
+                out["D"] = tr.diffusion(obs["D"]["max_lag"], obs["D"]["fit_from"])
+            if "vacf" in obs:
+                out["vacf"] = tr.vacf(obs["vacf"]["max_lag"])
+        return out
+
+    progress.label = scene.model
+    return simulate(sim, observers.values(), burn_in=scene.time["burn_in"],
+                    duration=scene.time["duration"], sample_every=every,
+                    progress=progress, results=results)
+
+
+def T_reference(params) -> float:
+    """Scale of the velocity histograms: the larger of the bath and initial temperatures."""
+    T0 = params.get("T0")
+    T_F = params.get("T_F", 1.0)
+    return max(T_F, T0 if T0 is not None else T_F) if math.isfinite(T_F) else T0

@@ -1,0 +1,24 @@
+"""Scene adapter of the driven ring (``model = "ring"``, paper section II)."""
+from __future__ import annotations
+
+from langevin.ring import PARAMS, Ring, check
+
+from . import particles
+from .scene import Model
+
+
+def _run(scene, progress):
+    sim = Ring(seed=scene.seed_sequence(), **scene.params)
+    scene.warnings.extend(sim.warnings)
+    return particles.run(scene, progress, sim, particles.T_reference(scene.params))
+
+
+MODEL = Model(
+    name="ring",
+    doc="N inelastic point rods on a ring driven by a Langevin bath (section II)",
+    params=PARAMS,
+    observables=particles.OBSERVABLES,
+    run=_run,
+    time=particles.TIME,
+    check=check,
+)

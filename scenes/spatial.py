@@ -1,0 +1,46 @@
+"""Scene options of the spatial observables (:mod:`langevin.spatial`), shared by every
+particle model: ``observables.update(SPATIAL_OBSERVABLES)`` in an adapter, and
+``extra=langevin.spatial.make_spatial_observers`` in :func:`scenes.particles.run`."""
+from __future__ import annotations
+
+from .spec import Param
+
+
+def _counts(value):
+    if not value or not all(isinstance(m, int) and not isinstance(m, bool) and m >= 0 for m in value):
+        return "must be a non-empty list of integers >= 0"
+    return None
+
+
+_M = Param(int, None, low=1, doc="number of equal boxes (default N/2.5); in d > 1 a grid "
+                                 "k_1 x ... x k_d = M as near cubic as M's divisors allow")
+
+SPATIAL_OBSERVABLES = {
+    "correlation_integral": {
+        "R_min": Param(float, None, low=0, low_open=True,
+                       doc="smallest R of the log grid (default 0.01 mean spacing)"),
+        "R_max": Param(float, None, low=0, low_open=True,
+                       doc="largest R (default L/4 in 1D, min(L/4, 10 spacings) in 2D/3D; "
+                           "cost per sample grows as N R_max^d)"),
+        "points": Param(int, 40, low=3, doc="grid points, evenly spaced in log R"),
+        "fit_min": Param(float, None, low=0, low_open=True,
+                         doc="d2 fitted for R >= fit_min (default: detected range)"),
+        "fit_max": Param(float, None, low=0, low_open=True,
+                         doc="d2 fitted for R <= fit_max (default: detected range)"),
+    },
+    "entropy": {"M": _M},
+    "density_pdf": {"M": _M},
+    "box_temperature": {"M": _M},
+    "velocity_pdf_at_density": {
+        "R": Param(float, None, low=0, low_open=True, doc="radius (default 2 mean spacings)"),
+        "m": Param(list, [1, 5], check=_counts, doc="neighbour counts m to condition on"),
+        "bins": Param(int, 61, low=3, doc="histogram bins"),
+        "vmax": Param(float, 6.0, low=0, low_open=True, doc="range +-vmax sqrt(T_ref)"),
+    },
+    "snapshot": {
+        "at": Param(float, 1.0, low=0, high=1, doc="when, as a fraction of the measured run"),
+        "bins": Param(int, 50, low=1, doc="histogram bins (1D)"),
+    },
+    "a2": {},
+    "a2_series": {},
+}
