@@ -53,6 +53,18 @@ def _vectorise(fun: Callable) -> Callable:
     return call
 
 
+def _central(fun: Callable, arg: int) -> Callable:
+    """Central difference of ``fun(m, P0, mu, N, M)`` in argument ``arg`` (1: P0, 2: mu)."""
+    def d(m, P0, mu, N, M):
+        x = [m, P0, mu]
+        h = 1e-6 * max(abs(float(x[arg])), 1e-3)
+        hi, lo = list(x), list(x)
+        hi[arg] = x[arg] + h
+        lo[arg] = x[arg] - h
+        return (fun(*hi, N, M) - fun(*lo, N, M)) / (2 * h)
+    return d
+
+
 @dataclass
 class RateModel:
     """Landing and departure rates ``W_in(m)``, ``W_out(m)`` (paper section IV).
@@ -105,6 +117,14 @@ class RateModel:
             setattr(self, "expr_" + label[2:].lower(), expr)
             funs.append(_vectorise(fun))
         self._in, self._out = funs
+        # derivatives in the globals P0 and mu, for the master equation's Jacobian
+        self._d = {}
+        for label, expr, fun in (("in", self.expr_in, self._in), ("out", self.expr_out, self._out)):
+            if expr is not None:
+                self._d[label] = [_vectorise(sp.lambdify((m_, P0_, mu_, N_, M_), sp.diff(expr, g),
+                                                         modules="numpy")) for g in (P0_, mu_)]
+            else:
+                self._d[label] = [_central(fun, 1), _central(fun, 2)]
 
     # -- evaluation ----------------------------------------------------------------
     def w_in(self, m, P0, mu, N, M) -> np.ndarray:
@@ -116,6 +136,17 @@ class RateModel:
         """``W_out(m)`` with ``W_out(0) = 0`` imposed (eq. (norm))."""
         m = np.asarray(m)
         return np.where(m <= 0, 0.0, self._out(m, P0, mu, N, M))
+
+    def d_in(self, m, P0, mu, N, M) -> tuple[np.ndarray, np.ndarray]:
+        """``(dW_in/dP0, dW_in/dmu)`` (sympy derivatives; central differences for a callable
+        that sympy cannot trace)."""
+        m = np.asarray(m)
+        return tuple(np.where(m >= N, 0.0, d(m, P0, mu, N, M)) for d in self._d["in"])
+
+    def d_out(self, m, P0, mu, N, M) -> tuple[np.ndarray, np.ndarray]:
+        """``(dW_out/dP0, dW_out/dmu)``, as :meth:`d_in`."""
+        m = np.asarray(m)
+        return tuple(np.where(m <= 0, 0.0, d(m, P0, mu, N, M)) for d in self._d["out"])
 
     def mu(self, P: np.ndarray, M: int) -> float:
         """The normaliser ``mu = (M sum_m P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
@@ -143,7 +174,7 @@ class RateModel:
             raise RateError(f"N = {N}, M = {M}: both must be integers >= 1")
         lam = N / M
         m = np.arange(N + 1, dtype=float)
-        grid = np.linspace(0.0, 1.0 - 1.0 / max(M, 2), 7)
+        grid = np.array([0.0, 0.5, 1.0 - 1.0 / max(M, 2)])
         uses = False
         for P0 in grid:
             for mu in (1.0 / max(N, 1), 1.0 / max(lam * M, 1.0)):
@@ -164,15 +195,15 @@ class RateModel:
                     bad = int(np.flatnonzero(wout[1:] <= 0)[0]) + 1
                     raise RateError(f"rates {self.name!r}: W_out({bad}) = {wout[bad]:.3g} at P0 = "
                                     f"{P0:.3g}; it must be > 0 for 0 < m <= N")
-            ref = self.w_in(m, grid[1], 1.0, N, M)
-            uses |= not np.allclose(self.w_in(m, P0, 1.0, N, M), ref, rtol=1e-13, atol=0)
-            uses |= not np.allclose(self.w_out(m, P0, 1.0, N, M),
-                                    self.w_out(m, grid[1], 1.0, N, M), rtol=1e-13, atol=0)
+            if P0 == grid[0]:
+                ref_in, ref_out = win, wout
+            uses |= not (np.allclose(win, ref_in, rtol=1e-13, atol=0)
+                         and np.allclose(wout, ref_out, rtol=1e-13, atol=0))
         self._uses_P0 = uses
         if M > 1 and N > 1:
             for label, P in _test_laws(N, M):
                 mu = self.mu(P, M)
-                s = M * np.dot(self.w_in(m, P[0], mu, N, M), P)
+                s = M * np.dot(self.w_in(m[:P.size], P[0], mu, N, M), P)
                 if abs(s - 1.0) > 1e-6:
                     raise RateError(
                         f"rates {self.name!r} violate the landing normalisation of eq. (norm): "
@@ -182,19 +213,18 @@ class RateModel:
 
 
 def _test_laws(N: int, M: int):
-    """Laws on 0..N with mean N/M and P_N = 0, on which eq. (norm) must hold."""
-    lam = N / M
-    m = np.arange(N + 1, dtype=float)
-    q = lam / (1 + lam)
-    geo = q ** m
-    geo[-1] = 0.0
-    geo /= geo.sum()
-    # adjust the mean exactly by moving mass between 0 and 1 (keeps P_N = 0)
-    yield "geometric", _fix_mean(geo, lam)
+    """Laws with mean N/M and P_N = 0, on which eq. (norm) must hold, on m = 0..n where
+    n <= N is where both are below e^-740 (zero in double precision)."""
     from scipy.stats import poisson
+    lam = N / M
+    n = min(N, int(740 * (lam + 1)) + 10)
+    m = np.arange(n + 1, dtype=float)
+    geo = (lam / (1 + lam)) ** m
     poi = poisson.pmf(m, lam)
-    poi[-1] = 0.0
-    yield "Poisson", _fix_mean(poi / poi.sum(), lam)
+    for label, P in (("geometric", geo), ("Poisson", poi)):
+        if n == N:
+            P[-1] = 0.0
+        yield label, _fix_mean(P / P.sum(), lam)
 
 
 def _fix_mean(P: np.ndarray, lam: float) -> np.ndarray:

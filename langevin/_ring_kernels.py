@@ -171,10 +171,11 @@ def _sweep(x, v, tl, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
 
 @njit(cache=True)
 def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
-               a_half, s_half, a_full, s_full, remove_com, rng,
+               a_first, s_first, a_full, s_full, a_last, s_last, remove_com, rng,
                hkey, hid, hpos, max_step, max_particle, stamp0):
-    """Advance the ring by ``n`` steps of length ``h`` (Strang splitting: half thermostat,
-    exact collisional streaming over h, full thermostat between steps, half at the end).
+    """Advance the ring by ``n`` steps of length ``h``: thermostat map (a_first, s_first),
+    then exact collisional streaming over h, the full map between steps, (a_last, s_last)
+    at the end. Strang splitting: first = last = half step; Lie: first = full, last = 1.
 
     ``last[i]``: absolute time of particle i's last collision (TC model: a collision within
     ``tc`` of either partner's previous one is elastic). ``pcount``/``pstamp``: per-particle
@@ -189,7 +190,7 @@ def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
     dissipated = 0.0
     collisions = 0
     tc_elastic = 0
-    size, inj = _sweep(x, v, tl, L, 0.0, h, a_half, s_half, remove_com, rng, hkey, hid, hpos)
+    size, inj = _sweep(x, v, tl, L, 0.0, h, a_first, s_first, remove_com, rng, hkey, hid, hpos)
     injected += inj
     for step in range(n):
         tstep = t0 + step * h
@@ -231,7 +232,7 @@ def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
             size = _refresh(x, v, tl, L, N, j, t, h, hkey, hid, hpos, size)
         last_step = step == n - 1
         size, inj = _sweep(x, v, tl, L, h, 0.0 if last_step else h,
-                           a_half if last_step else a_full, s_half if last_step else s_full,
+                           a_last if last_step else a_full, s_last if last_step else s_full,
                            remove_com, rng, hkey, hid, hpos)
         injected += inj
     return OK, injected, dissipated, collisions, tc_elastic, 0.0, -1, 0

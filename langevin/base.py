@@ -19,7 +19,7 @@ class InelasticCollapse(RuntimeError):
     """Inelastic collapse: collisions accumulate without bound inside one step.
 
     Attributes: ``time`` (when), ``particles`` (indices most involved), ``collisions``
-    (collisions counted in the step when the bound was passed), ``bound`` (the bound).
+    (collisions counted when the bound was passed), ``bound`` (which bound, in words).
     """
 
     def __init__(self, time: float, particles, collisions: int, bound: str):
@@ -28,8 +28,8 @@ class InelasticCollapse(RuntimeError):
         self.collisions = int(collisions)
         self.bound = bound
         super().__init__(
-            f"inelastic collapse at t = {time:.6g}: {self.collisions} collisions in one step "
-            f"({bound}), particles {self.particles}; turn on the TC model (params.tc = t_c > 0), "
+            f"inelastic collapse at t = {time:.6g}: {self.collisions} collisions, past the bound "
+            f"{bound}; particles {self.particles}; turn on the TC model (params.tc = t_c > 0), "
             "raise r, or shorten dt")
 
 

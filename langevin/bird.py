@@ -67,8 +67,9 @@ def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T
             raise ValueError(f"{name} = {value!r}: must be {allowed}")
     need(d in (1, 2, 3), "d", d, "1, 2 or 3")
     need(isinstance(N, (int, np.integer)) and N >= 2, "N", N, "an integer >= 2")
-    for name, value in (("L", L), ("tau", tau), ("T_F", T_F), ("dt", dt), ("tau_c", tau_c),
-                        ("l", l), ("sigma", sigma)):
+    need(tau > 0, "tau", tau, "> 0 (inf allowed)")
+    for name, value in (("L", L), ("T_F", T_F), ("dt", dt), ("tau_c", tau_c), ("l", l),
+                        ("sigma", sigma)):
         need(value > 0 and math.isfinite(value), name, value, "a finite number > 0")
     need(0.0 <= r <= 1.0, "r", r, "in [0, 1]")
     need(kernel in K.KERNELS, "kernel", kernel, "one of " + ", ".join(map(repr, K.KERNELS)))

@@ -28,6 +28,7 @@ def simulate(sim, observers, *, burn_in: float, duration: float, sample_every: f
     n_prod = max(1, int(round(duration / chunk_time)))
     progress.total = (n_burn + n_prod) * chunk_time
     done = 0
+    measured = 0                 # production chunks observed
     try:
         for _ in range(n_burn):
             if progress.stop:
@@ -35,16 +36,16 @@ def simulate(sim, observers, *, burn_in: float, duration: float, sample_every: f
             sim.advance(n)
             done += 1
             progress.update(done * chunk_time)
-        k = 0
-        for k in range(n_prod):
+        for _ in range(n_prod):
             if progress.stop:
                 break
             chunk = sim.advance(n)
             for obs in observers:
                 obs.observe(sim, chunk)
+            measured += 1
             done += 1
             progress.update(done * chunk_time)
     except Exception as err:
-        err.partial = results() if k > 0 else {}
+        err.partial = results() if measured > 1 else {}
         raise
-    return results()
+    return results() if measured else {}

@@ -45,6 +45,10 @@ PARAMS = {
     "collisions": Param(bool, True, doc="false: free particles (exact joint (x, v) update)"),
     "max_collisions": Param(int, None, low=1, doc="collapse bound: collisions in one step (default 100 N + 10^4)"),
     "max_particle_collisions": Param(int, 1000, low=1, doc="collapse bound: collisions of one particle in one step"),
+    "splitting": Param(str, "strang", choices=("strang", "lie"),
+                       doc="strang: half bath, streaming, half bath (2nd order); lie: bath then streaming"),
+    "integrator": Param(str, "exact", choices=("exact", "euler"),
+                        doc="bath update: exact OU map, or Euler-Maruyama (benchmark baseline only)"),
 }
 
 
@@ -98,8 +102,12 @@ class Ring(ParticleModel):
         self.pcount = np.zeros(self.N, dtype=np.int64)
         self.pstamp = np.full(self.N, -1, dtype=np.int64)
         self.heap = K.empty_heap(self.N)
-        self.half = coefficients(self.thermostat, 0.5 * self.dt, self.tau, self.T_F)
-        self.full = coefficients(self.thermostat, self.dt, self.tau, self.T_F)
+        bath = "euler" if p["integrator"] == "euler" and self.thermostat == "langevin" else self.thermostat
+        self.full = coefficients(bath, self.dt, self.tau, self.T_F)
+        if p["splitting"] == "strang":
+            self.first = self.last_kick = coefficients(bath, 0.5 * self.dt, self.tau, self.T_F)
+        else:  # Lie: a full bath step before each streaming step, sampled after streaming
+            self.first, self.last_kick = self.full, (1.0, 0.0, self.full[2])
         self.warnings = []
         if p["collisions"] and self.dt > 0.1 * self.tau:
             self.warnings.append(
@@ -110,17 +118,17 @@ class Ring(ParticleModel):
         """Make ``n`` steps; raises :class:`InelasticCollapse` if a collapse bound is passed."""
         if not self.params["collisions"]:
             return self._advance_free(n)
-        (a_h, s_h, com), (a_f, s_f, _) = self.half, self.full
+        (a_1, s_1, com), (a_f, s_f, _), (a_2, s_2, _) = self.first, self.full, self.last_kick
         status, inj, diss, ncoll, n_tc, t_fail, i_fail, count = K.ring_chunk(
             self.x, self.v, self.tl, self.last, self.pcount, self.pstamp, self.L, self.r, self.tc,
-            self.t, self.dt, n, a_h, s_h, a_f, s_f, com, self.rng, *self.heap,
+            self.t, self.dt, n, a_1, s_1, a_f, s_f, a_2, s_2, com, self.rng, *self.heap,
             self.max_step, self.max_particle, self.steps)
         if status != K.OK:
             stamp = self.steps + int((t_fail - self.t) // self.dt)
             raise InelasticCollapse(t_fail, self._cluster(i_fail, stamp), count,
-                                    f"max_collisions = {self.max_step} per step"
+                                    f"max_collisions = {self.max_step} in one step"
                                     if status == K.COLLAPSE_STEP else
-                                    f"max_particle_collisions = {self.max_particle} for one particle")
+                                    f"max_particle_collisions = {self.max_particle} of one particle in one step")
         self.t += n * self.dt
         self.steps += n
         return Chunk(n, n * self.dt, inj, diss, ncoll, tc_elastic=n_tc)

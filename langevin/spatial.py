@@ -88,17 +88,19 @@ def correlation_integral(x, L: float, R) -> np.ndarray:
     return 2.0 * pair_counts(x, L, R) / (N * (N - 1.0))
 
 
-def fit_d2(R, C, fit_range=None, min_decades: float = 1.0):
+def fit_d2(R, C, fit_range=None, min_decades: float = 1.0, R_floor: float = 0.0):
     """Correlation dimension: the least-squares slope of log C against log R.
 
     ``fit_range = (R_lo, R_hi)`` uses the grid points inside it; ``None`` detects it: among
     windows of consecutive grid points with C > 0 spanning at least ``min_decades``
-    decades (or the whole usable grid if shorter), the one whose points lie closest to a
-    straight line (smallest RMS residual). Returns ``(d2, (R_lo, R_hi))``.
+    decades (or the whole usable grid if shorter) and starting at R >= ``R_floor``, the
+    one whose points lie closest to a straight line (smallest RMS residual). The Bird
+    process passes R_floor = l: no fractal scaling is expected below the collision range
+    (paper section III). Returns ``(d2, (R_lo, R_hi))``.
     """
     R = np.asarray(R, dtype=float)
     C = np.asarray(C, dtype=float)
-    ok = C > 0
+    ok = (C > 0) & ((R >= R_floor) | (fit_range is not None))
     lr, lc = np.log(R[ok]), np.log(C[ok])
     if fit_range is not None:
         sel = (R[ok] >= fit_range[0]) & (R[ok] <= fit_range[1])
@@ -165,7 +167,8 @@ def entropy_h(counts) -> float:
 
 def entropy_uniform(N: int, M: int) -> float:
     """<h_M*>: exact expectation of h_M for N independent uniform particles in M boxes,
-    -M sum_m Binom(m; N, 1/M) (m/N) log(m/N). H_M* = exp of it (N=200, M=80: 63.6)."""
+    -M sum_m Binom(m; N, 1/M) (m/N) log(m/N). H_M* = exp of it (N=200, M=80: 64.16;
+    the Poisson approximation of eq. poissonh gives 64.00)."""
     from scipy.stats import binom
 
     m = np.arange(1, N + 1)
@@ -263,8 +266,9 @@ def _block_stderr(values: np.ndarray) -> np.ndarray:
 class CorrelationIntegral(Observer):
     """C(R) averaged over samples, with block errors, and d2 (:func:`fit_d2`)."""
 
-    def __init__(self, L, R, fit_range=None, n_blocks: int = 16):
+    def __init__(self, L, R, fit_range=None, R_floor: float = 0.0, n_blocks: int = 16):
         self.L, self.R, self.fit_range, self.n_blocks = L, np.asarray(R, float), fit_range, n_blocks
+        self.R_floor = R_floor
         self.rows: list[np.ndarray] = []
 
     def observe(self, sim, chunk):
@@ -274,7 +278,7 @@ class CorrelationIntegral(Observer):
         rows = np.array(self.rows)
         C = rows.mean(axis=0)
         blocks = block_means(rows, self.n_blocks)
-        d2, rng = fit_d2(self.R, C, self.fit_range)
+        d2, rng = fit_d2(self.R, C, self.fit_range, R_floor=self.R_floor)
         slopes = [fit_d2(self.R, b, rng)[0] for b in blocks if np.sum(b > 0) >= 2] \
             if math.isfinite(d2) else []
         sel = (self.R >= rng[0]) & (self.R <= rng[1]) & (C > 0) if math.isfinite(d2) else self.R < 0
@@ -499,7 +503,8 @@ def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
         R_min = o["R_min"] if o["R_min"] is not None else min(0.01 * spacing, R_max / 10)
         fit = None if o["fit_min"] is None and o["fit_max"] is None else \
             (o["fit_min"] if o["fit_min"] is not None else R_min, o["fit_max"] if o["fit_max"] is not None else R_max)
-        out["correlation_integral"] = CorrelationIntegral(L, log_grid(R_min, R_max, o["points"]), fit)
+        out["correlation_integral"] = CorrelationIntegral(L, log_grid(R_min, R_max, o["points"]), fit,
+                                                          R_floor=getattr(sim, "l", 0.0))
     for name, cls in (("density_pdf", DensityPdf), ("box_temperature", BoxTemperature)):
         if name in observe:
             M = observe[name]["M"] or _default_M(N)

@@ -77,8 +77,9 @@ class Force:
         self.pieces = pieces
         u = _CHECK_U
         try:
-            gp = np.asarray(g(u), dtype=float) * np.ones_like(u)
-            gm = np.asarray(g(-u), dtype=float) * np.ones_like(u)
+            with np.errstate(all="ignore"):  # a pole or overflow is reported below
+                gp = np.asarray(g(u), dtype=float) * np.ones_like(u)
+                gm = np.asarray(g(-u), dtype=float) * np.ones_like(u)
         except Exception as err:  # a user function that does not take arrays
             raise ValueError(f"g = {name!r}: could not be evaluated on a float array u "
                              f"({type(err).__name__}: {err}); g must be vectorised") from None

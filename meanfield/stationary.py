@@ -64,7 +64,14 @@ def potential(p: np.ndarray, grid: Grid, force: Force) -> np.ndarray:
     """U at the centres from U_{i+1} - U_i = -Delta G_{i+1/2}, shifted so that U(0) = 0."""
     g_faces = effective_force(p, grid, force)
     u = np.concatenate([[0.0], np.cumsum(-grid.delta * g_faces)])
-    return u - np.interp(0.0, grid.v, u)
+    # U(0) from the cell k nearest 0 by the trapezoid rule on [0, v_k] (exact for linear G);
+    # v = 0 is a face (even M) or a centre (odd M) of the symmetric grid
+    g_c = effective_force(p, grid, force, "centres")
+    nodes = np.concatenate([grid.v, grid.faces])
+    order = np.argsort(nodes)
+    g0 = np.interp(0.0, nodes[order], np.concatenate([g_c, g_faces])[order])
+    k = int(np.argmin(np.abs(grid.v)))
+    return u - (u[k] + grid.v[k] * 0.5 * (g0 + g_c[k]))
 
 
 def _update(logp: np.ndarray, grid: Grid, force: Force, tau: float, T_F: float) -> np.ndarray:

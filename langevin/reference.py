@@ -1,8 +1,9 @@
-"""Plain, obviously-correct reference versions of the hot kernels (small N only).
+"""Plain numpy reference versions of the hot kernels: obviously correct, slow.
 
 Each advances the same state with the same random numbers as the fast kernel, by the
 simplest algorithm: the ring moves all particles to the next collision found by scanning
-every pair.
+every pair (O(N) per collision). The tests check the kernels against them to round-off; the
+benchmarks use them as the plain-numpy baseline.
 """
 from __future__ import annotations
 
@@ -38,7 +39,8 @@ def ring_stream(x, v, L, h, r):
 
 
 def ring_steps(x, v, L, r, dt, n, tau, T_F, thermostat, rng):
-    """n Strang steps: half kick, (stream, full kick) x (n-1), stream, half kick."""
+    """n Strang steps of the ring: half kick, (stream, full kick) x (n-1), stream, half kick.
+    Returns ``(injected, dissipated, collisions)``."""
     a_h, s_h, com = coefficients(thermostat, dt / 2, tau, T_F)
     a_f, s_f, _ = coefficients(thermostat, dt, tau, T_F)
 

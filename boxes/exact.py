@@ -1,0 +1,294 @@
+"""Exact stationary laws of the balls-in-boxes process (method 3 of paper section IV).
+
+Mean field (M -> infinity at fixed lambda = N/M): detailed balance of the tagged-box master
+equation (see master.py) gives
+
+    P_m = P_0 z^m prod_{k<m} W_in(k) / W_out(k+1),      m = 0..N,
+
+with the globals ``P0`` and ``mu`` of the rates made self-consistent and the fugacity ``z``
+(= S_out / S_in, the ratio of the total departure and landing weights) fixed by the mean
+``sum m P_m = lambda``. For rates that satisfy eq. (norm) z -> 1 as N -> infinity, and this
+is the paper's ``P_m = P_0 prod W_in/W_out``; the unbiased model (W_out not normalised) has
+``z = lambda/(1+lambda) = e^{-c}``, eq. (expo).
+
+Finite N and M: :func:`finite_law` enumerates the chain on occupancy histograms; for rates
+without ``P0`` or ``mu`` (hop rate ``W_out(n_i) W_in(n_j)``) :func:`product_law` uses the
+product measure ``prod_i f(n_i)`` in the canonical ensemble.
+"""
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy import optimize, sparse
+from scipy.sparse import linalg as splinalg
+
+from .rates import RateError, RateModel, make
+
+
+@dataclass
+class Law:
+    """A stationary law ``P[m]``, m = 0..N, with the globals that made it consistent."""
+
+    m: np.ndarray
+    P: np.ndarray
+    P0: float
+    z: float
+    mu: float
+    average: str = "mean-field"
+
+    @property
+    def mean(self) -> float:
+        return float(np.dot(self.m, self.P))
+
+
+def log_weights(rates: RateModel, N: int, M: int, P0: float, mu: float,
+                upto: int | None = None) -> np.ndarray:
+    """``log f(m) = sum_{k<m} log(W_in(k) / W_out(k+1))``, m = 0..upto (default N;
+    -inf where unreachable)."""
+    k = np.arange(N if upto is None else min(upto, N), dtype=float)
+    with np.errstate(divide="ignore"):
+        step = np.log(rates.w_in(k, P0, mu, N, M)) - np.log(rates.w_out(k + 1, P0, mu, N, M))
+    return np.concatenate(([0.0], np.cumsum(step)))
+
+
+def _tilt(logf: np.ndarray, lam: float) -> float:
+    """``log z`` such that the law ``f(m) z^m`` has mean ``lam`` (Newton on log z, bracketed)."""
+    m = np.arange(logf.size, dtype=float)
+    ok = np.isfinite(logf)
+    top = m[ok].max()
+    if lam >= top:
+        raise RateError(f"lambda = {lam:.6g}: the rates reach occupancies only up to {top:g}")
+
+    def mean_var(s):
+        p = _normalised(logf + s * m)
+        mu1 = np.dot(m, p)
+        return mu1, np.dot((m - mu1) ** 2, p)
+
+    lo, hi, s = -np.inf, np.inf, 0.0
+    for _ in range(200):
+        mean, var = mean_var(s)
+        if abs(mean - lam) <= 1e-13 * max(lam, 1.0):
+            return s
+        if mean < lam:
+            lo = s
+        else:
+            hi = s
+        step = (lam - mean) / var if var > 0 else np.sign(lam - mean)
+        new = s + np.clip(step, -5.0, 5.0)
+        if not (lo < new < hi):  # bisect when Newton leaves the bracket
+            new = 0.5 * (lo + hi) if np.isfinite(lo) and np.isfinite(hi) else (
+                (hi - 5.0) if np.isfinite(hi) else (lo + 5.0))
+        s = new
+    return s
+
+
+def _normalised(x: np.ndarray) -> np.ndarray:
+    """``exp(x)`` normalised to sum 1, computed without overflow."""
+    y = x - x.max()
+    keep = y > -740.0  # below this exp underflows; skipping it avoids slow subnormals
+    p = np.zeros_like(y)
+    p[keep] = np.exp(y[keep])
+    return p / p.sum()
+
+
+def _law(rates, N, M, P0, mu):
+    """The tilted law on 0..N, computed on the shortest window 0..n (n doubling from 4096)
+    beyond which it is below e^-740 of its maximum, i.e. zero in double precision."""
+    n = min(N, 4096)
+    while True:
+        logf = log_weights(rates, N, M, P0, mu, upto=n)
+        s = _tilt(logf, N / M)
+        x = logf + s * np.arange(n + 1)
+        if n == N or x[-1] < x.max() - 740.0:
+            break
+        n = min(2 * n, N)
+    return np.pad(_normalised(x), (0, N - n)), s
+
+
+def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
+    """Mean-field stationary law by detailed balance, with self-consistent ``P0``, ``mu``.
+
+    Parameters
+    ----------
+    rates : RateModel, str or dict
+        Rate model (``beta`` for ``"power"``).
+    N, M : int
+        Particles and boxes; lambda = N/M. ``M = 1`` gives the one-box law delta_{m,N}.
+
+    Returns
+    -------
+    Law
+        ``P`` on m = 0..N, and ``P0``, ``z``, ``mu``. Cost O(N) per evaluation of the law,
+        about 20 evaluations when the rates depend on ``P0`` or ``mu``.
+    """
+    model = make(rates, beta).bind(N, M)
+    m = np.arange(N + 1)
+    if M == 1:
+        P = np.zeros(N + 1)
+        P[N] = 1.0
+        return Law(m, P, 0.0, np.inf, model.mu(P, M))
+    uses_mu = model.mu_beta is not None
+    if not model.uses_P0 and not uses_mu:
+        P, s = _law(model, N, M, 0.5, 1.0)
+        return Law(m, P, float(P[0]), float(np.exp(s)), 1.0)
+    mb = np.arange(N + 1, dtype=float) ** (model.mu_beta if uses_mu else 0.0)
+    lam = N / M
+    # unknowns: logit P0 and log(mu M lambda^mu_beta) (order-one scales)
+    mu_scale = 1.0 / (M * max(lam, 1e-300) ** (model.mu_beta or 0.0))
+
+    def unpack(x):
+        P0 = 1.0 / (1.0 + np.exp(-x[0]))
+        mu = mu_scale * np.exp(x[1]) if uses_mu else 1.0
+        return P0, mu
+
+    def residual(x):
+        P0, mu = unpack(x)
+        P, _ = _law(model, N, M, P0, mu)
+        r = [np.log(max(P[0], 1e-300)) - np.log(P0)]
+        if uses_mu:
+            r.append(np.log(M * np.dot(P, mb) * mu))
+        return np.array(r)
+
+    guess_P0 = 1.0 / (1.0 + lam)
+    x0 = [np.log(guess_P0 / (1 - guess_P0))] + ([0.0] if uses_mu else [])
+    sol = optimize.root(residual, x0, method="hybr", options={"xtol": 1e-13})
+    if not sol.success or np.max(np.abs(sol.fun)) > 1e-9:
+        raise RateError(f"rates {model.name!r}: no self-consistent stationary law found for "
+                        f"N = {N}, M = {M} ({sol.message})")
+    P0, mu = unpack(sol.x)
+    P, s = _law(model, N, M, P0, mu)
+    return Law(m, P, float(P[0]), float(np.exp(s)), float(mu))
+
+
+# --- the finite system ---------------------------------------------------------------
+def _partitions(N: int, parts: int, largest: int):
+    """Partitions of N into at most ``parts`` parts, each <= ``largest`` (non-increasing)."""
+    if N == 0:
+        yield ()
+        return
+    if parts == 0:
+        return
+    for first in range(min(N, largest), 0, -1):
+        for rest in _partitions(N - first, parts - 1, first):
+            yield (first,) + rest
+
+
+def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None = None,
+               max_states: int = 200_000) -> Law:
+    """Exact f_M(m) of the finite system by enumerating its Markov chain.
+
+    The state is the occupancy histogram ``c`` (boxes are exchangeable); a hop from a box
+    of class k to another box of class l has rate ``c_k (c_l - [k == l]) W_out(k) W_in(l)``,
+    the rates evaluated at the state's ``P0 = c_0/M`` and ``mu = 1/sum_i n_i^mu_beta``.
+    ``average = "time"`` gives the stationary vector pi of the generator; ``"hop"`` the jump
+    chain's, pi(c) Lambda(c) normalised (Lambda = total hop rate). Returns
+    ``f(m) = sum_c pi(c) c_m / M``.
+    """
+    if average not in ("time", "hop"):
+        raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
+    model = make(rates, beta).bind(N, M)
+    states = [np.bincount(np.array(p, dtype=int), minlength=N + 1) for p in _partitions(N, M, N)]
+    if len(states) > max_states:
+        raise ValueError(f"N = {N}, M = {M}: {len(states)} states exceed max_states = {max_states}")
+    for c in states:
+        c[0] = M - c[1:].sum()
+    index = {c.tobytes(): i for i, c in enumerate(states)}
+    n = len(states)
+    kk = np.arange(N + 1, dtype=float)
+    rows, cols, vals = [], [], []
+    out_rate = np.zeros(n)
+    for i, c in enumerate(states):
+        P0 = c[0] / M
+        mu = 1.0 / np.dot(c, kk ** model.mu_beta) if model.mu_beta is not None else 1.0
+        win = model.w_in(kk, P0, mu, N, M)
+        wout = model.w_out(kk, P0, mu, N, M)
+        occupied = np.flatnonzero(c)
+        for k in occupied[occupied >= 1]:
+            for l in occupied:
+                pairs = c[k] * (c[l] - (k == l))
+                rate = pairs * wout[k] * win[l]
+                if rate <= 0:
+                    continue
+                d = c.copy()
+                d[k] -= 1
+                d[k - 1] += 1
+                d[l] -= 1
+                d[l + 1] += 1
+                rows.append(i)
+                cols.append(index[d.tobytes()])
+                vals.append(rate)
+                out_rate[i] += rate
+    Q = sparse.csr_matrix((vals, (rows, cols)), shape=(n, n)) - sparse.diags(out_rate)
+    if n == 1:
+        pi = np.ones(1)
+    else:
+        A = Q.T.tolil()
+        A[0, :] = 1.0
+        b = np.zeros(n)
+        b[0] = 1.0
+        pi = splinalg.spsolve(A.tocsc(), b)
+    if average == "hop":
+        pi = pi * out_rate if n > 1 else pi
+    pi = pi / pi.sum()
+    f = np.sum(pi[:, None] * np.array(states, dtype=float), axis=0) / M
+    return Law(np.arange(N + 1), f, float(f[0]), np.nan, np.nan, average)
+
+
+def _power(f: np.ndarray, K: int) -> np.ndarray:
+    """``f^{*K}`` truncated to len(f), by repeated squaring (direct sums of positive terms),
+    rescaled to max 1 after each product (only ratios are used)."""
+    n = f.size
+    out = np.zeros(n)
+    out[0] = 1.0
+    base = f / f.max()
+    while K > 0:
+        if K & 1:
+            out = np.convolve(out, base)[:n]
+            out /= out.max()
+        K >>= 1
+        if K:
+            base = np.convolve(base, base)[:n]
+            base /= base.max()
+    return out
+
+
+def product_law(rates, N: int, M: int, average: str = "time", beta: float | None = None) -> Law:
+    """Exact f_M(m) of the finite system from the product measure (canonical ensemble).
+
+    For hop rates ``W_out(n_i) W_in(n_j)`` that do not depend on the state, detailed balance
+    holds with ``pi(n) ~ prod_i f(n_i)``, ``f(m) = prod_{k<m} W_in(k)/W_out(k+1)``, on
+    ``sum_i n_i = N``; the one-box marginal is ``f(m) Z_{M-1}(N-m) / Z_M(N)`` with
+    ``Z_K = f^{*K}``. ``average = "hop"`` weights each state by its total rate
+    ``Lambda = sum_{i != j} W_out(n_i) W_in(n_j)``, also written with convolutions.
+    """
+    if average not in ("time", "hop"):
+        raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
+    model = make(rates, beta).bind(N, M)
+    if model.uses_P0 or model.mu_beta is not None:
+        raise RateError(f"rates {model.name!r} depend on the state (P0 or mu): the product "
+                        "measure does not apply; use finite_law (enumeration)")
+    m = np.arange(N + 1)
+    if M == 1:
+        P = np.zeros(N + 1)
+        P[N] = 1.0
+        return Law(m, P, 0.0, np.inf, 1.0, average)
+    logf = log_weights(model, N, M, 0.5, 1.0)
+    s = _tilt(logf, N / M) if N / M < np.flatnonzero(np.isfinite(logf))[-1] else 0.0
+    with np.errstate(under="ignore"):
+        f = np.exp(logf + s * m - np.max(logf + s * m))  # tilting leaves the canonical law unchanged
+    rev = slice(None, None, -1)
+    if average == "time":
+        P = f * _power(f, M - 1)[rev]
+    else:
+        a = model.w_out(m, 0.5, 1.0, N, M)
+        b = model.w_in(m, 0.5, 1.0, N, M)
+        n = N + 1
+        Z3 = _power(f, M - 3) if M >= 3 else None
+        Z2 = np.convolve(Z3, f)[:n] if M >= 3 else _power(f, 0)  # Z_{M-2} on Z3's scale
+        one = (M - 1) * (a * np.convolve(b * f, Z2)[:n][rev] + b * np.convolve(a * f, Z2)[:n][rev])
+        if M >= 3:
+            one = one + (M - 1) * (M - 2) * np.convolve(np.convolve(a * f, b * f)[:n], Z3)[:n][rev]
+        P = f * one
+    P = P / P.sum()
+    return Law(m, P, float(P[0]), float(np.exp(s)), 1.0, average)

@@ -1,0 +1,24 @@
+"""Scene adapter of the Du-Li-Kadanoff wall model (``model = "kadanoff"``, Fig. 1)."""
+from __future__ import annotations
+
+from langevin.kadanoff import PARAMS, Kadanoff
+
+from . import particles
+from .scene import Model
+
+
+def _run(scene, progress):
+    sim = Kadanoff(seed=scene.seed_sequence(), **scene.params)
+    p = scene.params
+    T_ref = max(p["T_wall"], p["T0"] if p["T0"] is not None else 0.0)
+    return particles.run(scene, progress, sim, T_ref)
+
+
+MODEL = Model(
+    name="kadanoff",
+    doc="N inelastic rods between a thermal and a reflecting wall, event driven (Du, Li, Kadanoff)",
+    params=PARAMS,
+    observables={k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
+    run=_run,
+    time=particles.TIME,
+)

@@ -1,0 +1,66 @@
+"""The mean-field sums F_i = (1/N) sum_j g(v_i - v_j) against the plain O(N^2) sum."""
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from hypothesis.extra.numpy import arrays
+
+from meanfield import forces, particles
+
+EXACT = [forces.linear(1.3), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.2, 1.0, 0.5)]
+
+
+@settings(max_examples=60, deadline=None)
+@given(v=arrays(np.float64, st.integers(2, 300), elements=st.floats(-10, 10)),
+       k=st.integers(0, len(EXACT) - 1))
+def test_exact_methods_equal_the_direct_sum_to_round_off(v, k):
+    f = EXACT[k]
+    ref = particles.direct_force(v, f)
+    scale = f.lipschitz * (np.abs(v).max() + 1.0)
+    got = particles.mean_field_force(v, f)
+    np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * scale)
+    # momentum: sum_i F_i = 0 (antisymmetry), to round-off
+    assert abs(got.sum()) <= 1e-12 * scale * v.size
+
+
+def test_sorted_is_exact_on_ties_free_data_with_many_window_crossings():
+    v = np.random.default_rng(5).standard_normal(3000) * 0.4
+    f = forces.two_regime(0.05, 0.0, 0.1)
+    np.testing.assert_allclose(particles.mean_field_force(v, f, "sorted"), particles.direct_force(v, f),
+                               rtol=0, atol=1e-12 * f.lipschitz)
+
+
+def test_fft_error_within_the_stated_bound_and_momentum_kept():
+    """Bound of the module docstring for two-regime beta' = 1/2 (kinks at |u| = u_c):
+    |err_i| <= (Delta^2 / 4) sup|g''| + 2 Delta |jump g'| n_i / N,
+    n_i = #{j : ||v_i - v_j| - u_c| < 2 Delta}."""
+    tau_c, beta, u_c = 0.1, 0.5, 0.3
+    f = forces.two_regime(tau_c, beta, u_c)
+    v = np.random.default_rng(7).standard_normal(2000)
+    ref = particles.direct_force(v, f)
+    g2 = beta * (1 - beta) / (tau_c * u_c)
+    jump = (1 - beta) / tau_c
+    errs = []
+    for bins in (256, 1024, 4096):
+        got = particles.mean_field_force(v, f, "fft", bins)
+        delta = (v.max() - v.min()) / (bins - 1)
+        near = (np.abs(np.abs(v[:, None] - v[None, :]) - u_c) < 2 * delta).sum(axis=1)
+        bound = delta ** 2 / 4 * g2 + 2 * delta * jump * near / v.size
+        assert np.all(np.abs(got - ref) <= bound)
+        assert abs(got.sum()) < 1e-11 * v.size
+        errs.append(np.abs(got - ref).max())
+    assert errs[0] > errs[1] > errs[2]
+
+
+def test_method_choice_and_errors():
+    assert particles.force_method(forces.linear(1.0)) == "linear"
+    assert particles.force_method(forces.two_regime(1.0, 0.0, 1.0)) == "sorted"
+    assert particles.force_method(forces.two_regime(1.0, 0.5, 1.0)) == "fft"
+    with pytest.raises(ValueError, match="method = 'sorted': g = .* not piecewise polynomial"):
+        particles.force_method(forces.two_regime(1.0, 0.5, 1.0), "sorted")
+    with pytest.raises(ValueError, match="method = 'linear'"):
+        particles.force_method(forces.two_regime(1.0, 0.0, 1.0), "linear")
+    with pytest.raises(ValueError, match="method = 'exact': must be one of"):
+        particles.force_method(forces.linear(1.0), "exact")
+    with pytest.raises(ValueError, match="bins = 1"):
+        particles.mean_field_force(np.zeros(3) + [0, 1, 2], forces.two_regime(1, 0.5, 1), "fft", 1)

@@ -1,0 +1,126 @@
+"""Particle stepping: the exact linear law of the scheme, the measured orders, N = 10^6."""
+import math
+
+import numpy as np
+import pytest
+
+from langevin.stats import scalar
+from meanfield import forces, particles
+
+
+def test_linear_closed_form_tends_to_the_continuum_law_at_order_two():
+    """Var = T_F/N + (1 - 1/N) T_F/(1 + gamma tau) at h -> 0, error ~ h^WEAK_ORDER."""
+    gamma, tau, T_F = 2.0, 1.0, 1.0
+    hs = np.array([0.04, 0.02, 0.01, 0.005])
+    err = [particles.linear_stationary_variance(gamma, h, tau, T_F) - T_F / (1 + gamma * tau) for h in hs]
+    slope = np.polyfit(np.log(hs), np.log(err), 1)[0]
+    assert abs(slope - particles.WEAK_ORDER) < 0.01
+    n = 1000
+    limit = particles.linear_stationary_variance(gamma, 1e-7, tau, T_F, n)
+    assert abs(limit - (T_F / n + (1 - 1 / n) * T_F / (1 + gamma * tau))) < 1e-6
+
+
+def test_linear_particles_match_the_exact_variance_of_the_scheme():
+    """Seed 1, N = 5000, 400 samples 2 steps apart at dt = 0.2: <v^2> against the closed form
+    within 4 block standard errors; at this dt the closed form differs from the continuum law
+    by 0.021, far more than 4 standard errors (about 0.002)."""
+    gamma, tau, T_F, h, n = 2.0, 1.0, 1.0, 0.2, 5000
+    exact = particles.linear_stationary_variance(gamma, h, tau, T_F, n)
+    rng = np.random.default_rng(1)
+    v = rng.standard_normal(n) * math.sqrt(exact)
+    stepper = particles.Stepper(forces.linear(gamma), h, tau, T_F)
+    series = []
+    particles.simulate(v, stepper, rng, burn_in_steps=10, n_samples=400, every=2,
+                       on_sample=lambda v: series.append(float(np.mean(v * v))))
+    m = scalar(series)
+    assert abs(m["value"] - exact) < 4 * m["stderr"]
+    assert abs(exact - T_F / (1 + gamma * tau)) > 8 * m["stderr"]
+
+
+def _slope(h, e, se):
+    """Weighted least-squares slope of log e on log h and its standard error."""
+    x, y, w = np.log(h), np.log(e), (e / se) ** 2
+    xm = np.sum(w * x) / np.sum(w)
+    slope = np.sum(w * (x - xm) * y) / np.sum(w * (x - xm) ** 2)
+    return slope, math.sqrt(1.0 / np.sum(w * (x - xm) ** 2))
+
+
+def test_strong_and_weak_orders_on_coupled_paths():
+    """Two-regime force (tau_c = 1/8, beta' = 0, u_c = 1/2; exact sorted sum), tau = T_F = 1,
+    N = 20000 from N(0, 4), seed 11, up to T = 1. The steps h = 1/8, 1/16, 1/32 follow the
+    Brownian path of the reference h = 1/128 (particles.coarsen). Strong error: rms of
+    v_h - v_ref; weak error: |mean(v_h^2 - v_ref^2)| with its standard error over particles.
+    The fitted slopes must match the declared orders within 3 propagated standard errors plus
+    0.1 (the allowance for the pre-asymptotic range and the reference's own error, 1/16 of
+    the finest level's)."""
+    N, tau, T_F, T = 20000, 1.0, 1.0, 1.0
+    f = forces.two_regime(0.125, 0.0, 0.5)
+    rng = np.random.default_rng(11)
+    n_ref = 128
+    xi = rng.standard_normal((2 * n_ref, N))
+    v0 = 2.0 * rng.standard_normal(N)
+
+    def run(h, noise):
+        v = v0.copy()
+        particles.Stepper(f, h, tau, T_F).advance_path(v, noise)
+        return v
+
+    ref = run(T / n_ref, xi)
+    hs, strong, strong_se, weak, weak_se = [], [], [], [], []
+    h = T / n_ref
+    for level in range(4):
+        xi = particles.coarsen(xi, h, tau)
+        h *= 2
+        if level < 1:  # levels within 2x of the reference measure the reference, not the scheme
+            continue
+        v = run(h, xi)
+        d2 = (v - ref) ** 2
+        dw = v ** 2 - ref ** 2
+        hs.append(h)
+        strong.append(math.sqrt(d2.mean()))
+        strong_se.append(d2.std() / math.sqrt(N) / (2 * strong[-1]))
+        weak.append(abs(dw.mean()))
+        weak_se.append(dw.std() / math.sqrt(N))
+    assert min(np.array(weak) / np.array(weak_se)) > 5  # the bias is resolved
+    s, s_se = _slope(np.array(hs), np.array(strong), np.array(strong_se))
+    w, w_se = _slope(np.array(hs), np.array(weak), np.array(weak_se))
+    assert abs(s - particles.STRONG_ORDER) < 3 * s_se + 0.1, (s, s_se)
+    assert abs(w - particles.WEAK_ORDER) < 3 * w_se + 0.1, (w, w_se)
+
+
+def test_advance_path_and_advance_are_the_same_scheme():
+    """With the merged half steps rebuilt from the same normals the two loops agree."""
+    f = forces.two_regime(0.2, 0.0, 0.5)
+    st = particles.Stepper(f, 0.05, 1.0, 1.0)
+    v0 = np.random.default_rng(2).standard_normal(100)
+    a = v0.copy()
+    st.advance(a, 3, np.random.default_rng(9))
+    # advance draws one normal per particle per exact OU map: h/2, h, h, h/2
+    z = np.random.default_rng(9).standard_normal((4, 100))
+    x = math.exp(-0.025)
+    xi = np.empty((6, 100))
+    xi[0], xi[5] = z[0], z[3]
+    for k in (1, 2):  # an exact OU map over h is two half maps with normals (z, 0) rescaled
+        xi[2 * k - 1] = z[k] * math.sqrt(1 + x * x) / x
+        xi[2 * k] = 0.0
+    b = v0.copy()
+    st.advance_path(b, xi)
+    np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def test_a_million_particles_run():
+    rng = np.random.default_rng(4)
+    for f in (forces.linear(1.0), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.1, 0.5, 0.3)):
+        v = rng.standard_normal(10 ** 6)
+        m0 = v.mean()
+        particles.Stepper(f, 0.01, 1.0, 1.0).advance(v, 2, rng)
+        assert np.all(np.isfinite(v))
+        # momentum changes only by the bath: |dm| ~ (2 dt)/tau |m| + noise sqrt(2 dt T_F / (tau N))
+        assert abs(v.mean() - m0) < 0.02 * abs(m0) + 5 * math.sqrt(0.04 / 10 ** 6)
+
+
+def test_bad_steps_are_refused():
+    with pytest.raises(ValueError, match=r"dt = 0.5: must be <= 1 / sup\|g'\| = 0.1"):
+        particles.Stepper(forces.two_regime(0.1, 0.0, 0.3), 0.5, 1.0, 1.0)
+    with pytest.raises(ValueError, match="tau = 0.0: must be a finite number > 0"):
+        particles.Stepper(forces.linear(1.0), 0.1, 0.0, 1.0)

@@ -1,0 +1,147 @@
+"""Tests of the spatial observables (langevin.spatial), for (N,) and (N, d) positions."""
+import math
+from types import SimpleNamespace
+
+import numpy as np
+import pytest
+from hypothesis import given, settings, strategies as st
+
+from langevin import spatial as S
+from langevin.stats import scalar
+
+
+def brute_distances(x, L):
+    x = S.as_points(x)
+    dx = x[:, None, :] - x[None, :, :]
+    dx -= L * np.round(dx / L)
+    return np.sqrt((dx * dx).sum(axis=2))
+
+
+def ball(d, R):
+    return {1: 2 * R, 2: math.pi * R * R, 3: 4 / 3 * math.pi * R ** 3}[d]
+
+
+@settings(max_examples=60, deadline=None)
+@given(d=st.integers(1, 3), N=st.integers(2, 60), seed=st.integers(0, 2 ** 32 - 1),
+       shift=st.integers(-5, 5))
+def test_pair_counts_equal_brute_force(d, N, seed, shift):
+    """Pair counts below each R (cell lists / sorting) = all-pairs count, unwrapped input."""
+    rng = np.random.default_rng(seed)
+    L = 7.0
+    x = rng.random((N, d)) * L + shift * L
+    if d == 1 and seed % 2:
+        x = x[:, 0]                       # ring-shaped input
+    R = np.geomspace(0.05, 3.4, 12)
+    dist = brute_distances(x, L)[np.triu_indices(N, 1)]
+    expected = [(dist < r).sum() for r in R]
+    np.testing.assert_array_equal(S.pair_counts(x, L, R), expected)
+    counts = S.neighbour_counts(x, L, 1.3)
+    np.testing.assert_array_equal(counts, (brute_distances(x, L) < 1.3).sum(axis=1) - 1)
+
+
+@pytest.mark.parametrize("d", (1, 2, 3))
+def test_correlation_integral_of_uniform_points(d):
+    """Independent uniform points: E C(R) = V_d(R)/L^d exactly for R < L/2, checked at
+    small R within 4 standard errors over 64 configurations (N = 1000, seed 2); the
+    fitted d2 over [0.2, 2] spacings = d within 4 block standard errors."""
+    rng = np.random.default_rng(2)
+    N = 1000
+    L = N ** (1 / d)
+    R = S.log_grid(0.1, 2.0, 14)
+    obs = S.CorrelationIntegral(L, R, fit_range=(0.2, 2.0))
+    rows = []
+    for _ in range(64):
+        sim = SimpleNamespace(x=rng.random((N, d)) * L)
+        obs.observe(sim, None)
+        rows.append(obs.rows[-1])
+    rows = np.array(rows)
+    mean, se = rows.mean(axis=0), rows.std(axis=0, ddof=1) / 8
+    exact = np.array([ball(d, r) / L ** d for r in R])
+    assert np.all(np.abs(mean - exact) < 4 * se)
+    res = obs.result()
+    assert abs(res["d2"] - d) < 4 * res["d2_stderr"]
+    d2, rng_ = S.fit_d2(R, mean)             # detected range
+    assert abs(d2 - d) < 0.1 and rng_[1] / rng_[0] >= 10 - 1e-9
+
+
+def test_fit_d2_recovers_a_power_law_and_respects_floor():
+    R = np.geomspace(0.01, 10, 31)
+    C = np.where(R < 0.3, 3.0 * R ** 2, 3.0 * 0.3 ** 2 * (R / 0.3) ** 0.55)
+    d2, rng = S.fit_d2(R, C, R_floor=0.3)
+    assert d2 == pytest.approx(0.55, abs=1e-9) and rng[0] >= 0.3
+    assert S.fit_d2(R, C, fit_range=(0.01, 0.2))[0] == pytest.approx(2.0, abs=1e-9)
+
+
+@settings(max_examples=100, deadline=None)
+@given(M=st.integers(1, 5000), d=st.integers(1, 3))
+def test_box_grid_product(M, d):
+    sides = S.box_grid(M, d)
+    assert len(sides) == d and math.prod(sides) == M
+
+
+def test_entropy_of_uniform_particles():
+    """H_M* for N = 200, M = 80: exactly 64.16 (binomial occupancies; the Poisson
+    approximation gives 64.00, the paper quotes about 63, Fig. 7); Monte Carlo of h_M over
+    2000 uniform configurations (seed 4) matches the exact expectation within 4 se."""
+    assert math.exp(S.entropy_uniform(200, 80)) == pytest.approx(64.1635, abs=1e-3)
+    rng = np.random.default_rng(4)
+    h = [S.entropy_h(S.box_counts(rng.random(200) * 200, 200.0, 80)) for _ in range(2000)]
+    s = scalar(h)
+    assert abs(s["value"] - S.entropy_uniform(200, 80)) < 4 * s["stderr"]
+    assert S.entropy_h([5, 0, 0]) == 0.0
+    assert S.entropy_h([1, 1, 1, 1]) == pytest.approx(math.log(4))
+
+
+def test_density_pdf_and_box_temperature():
+    """f_M sums to 1 with mean N/M exactly; T_M(m) times m/(m-1) equals T for independent
+    Gaussian velocities of variance T = 2 (N = 3000, M = 1000 boxes in 2D: 40 x 25,
+    200 samples, seed 9), within 4 block standard errors for every m with >= 1000 boxes."""
+    rng = np.random.default_rng(9)
+    N, L, M, n = 3000, 3000 ** 0.5, 1000, 200
+    f_obs = S.DensityPdf(L, M, N, n)
+    t_obs = S.BoxTemperature(L, M, N, n)
+    for _ in range(n):
+        sim = SimpleNamespace(x=rng.random((N, 2)) * L, v=rng.standard_normal((N, 2)) * math.sqrt(2.0))
+        f_obs.observe(sim, None)
+        t_obs.observe(sim, None)
+    f = f_obs.result()
+    assert f["f"].sum() == pytest.approx(1.0) and (f["m"] * f["f"]).sum() == pytest.approx(N / M)
+    T = t_obs.result()
+    sel = (T["m"] >= 2) & (T["boxes"] >= 1000)
+    z = (T["T_unbiased"][sel] - 2.0) / (T["stderr"][sel] * T["m"][sel] / (T["m"][sel] - 1))
+    assert sel.sum() >= 5 and np.all(np.abs(z) < 4)
+    # one box by hand
+    m, Tb = S.box_temperature(np.array([0.1, 0.2, 0.9]), np.array([1.0, 3.0, 5.0]), 1.0, 2)
+    np.testing.assert_allclose(m, [2, 1])
+    np.testing.assert_allclose(Tb, [1.0, 0.0])
+
+
+def test_sonine_a2_of_maxwellian():
+    """E a2 = -2/(N d + 2) exactly for N independent Maxwellian velocities (Dirichlet
+    argument); 4000 samples of N = 50 in 3D (seed 1) within 4 se."""
+    rng = np.random.default_rng(1)
+    a = [S.sonine_a2(rng.standard_normal((50, 3)) * 1.3) for _ in range(4000)]
+    s = scalar(a)
+    assert abs(s["value"] + 2 / 152) < 4 * s["stderr"]
+
+
+def test_velocity_pdf_at_density_and_snapshot(tmp_path):
+    rng = np.random.default_rng(3)
+    N, L = 400, 20.0
+    obs = S.VelocityPdfAtDensity(L, 1.0, [0, 1, 2], 21, 5.0, 1.0, 10)
+    snap = S.Snapshot(L, 1.0, 10, 20)
+    for _ in range(10):
+        sim = SimpleNamespace(x=rng.random((N, 2)) * L, v=rng.standard_normal((N, 2)), t=0.0)
+        obs.observe(sim, None)
+        snap.observe(sim, None)
+    r = obs.result()
+    width = r["v"][1] - r["v"][0]
+    for m in (0, 1, 2):
+        assert r[f"samples_m{m}"] > 0
+        assert (r[f"pdf_m{m}"] * width).sum() <= 1.0 + 1e-12
+    assert snap.result()["positions"].shape == (N, 2)
+    assert S.plot_snapshot(sim.x, L, tmp_path / "s2.png").exists()
+    assert S.plot_snapshot(sim.x[:, 0], L, tmp_path / "s1.png").exists()
+    one = S.Snapshot(L, 0.0, 1, 20)
+    one.observe(SimpleNamespace(x=sim.x[:, 0], t=0.0), None)
+    assert one.result()["particles"].sum() == N
