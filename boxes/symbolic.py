@@ -52,16 +52,17 @@ def law(rates: RateModel):
 
 def _sum(expr):
     """``sum_{j >= 1} expr`` (the convergent branch when sympy returns a Piecewise)."""
-    s = sp.summation(expr, (j, 1, sp.oo))
-    if isinstance(s, sp.Piecewise):
-        s = s.args[0][0]
+    s = sp.summation(sp.expand(expr), (j, 1, sp.oo))
+    s = s.replace(lambda e: isinstance(e, sp.Piecewise), lambda e: e.args[0][0])
     return sp.simplify(s)
 
 
-def master_residual(rates: RateModel, P_of, S_in, S_out, at):
+def master_residual(rates: RateModel, P_of, S_in, S_out, at, P0=P0_):
     """``dP_m/dt`` of the mean-field master equation at occupancy ``at`` for the law
-    ``P_of(m)`` (a function returning P_m for m >= 0) with totals ``S_in``, ``S_out``."""
-    win, wout = _large_N(rates.expr_in), _large_N(rates.expr_out)
+    ``P_of(m)`` (a function returning P_m for m >= 0) with totals ``S_in``, ``S_out`` and
+    the rates' ``P0`` set to the law's ``P0``."""
+    win = _large_N(rates.expr_in).subs(P0_, P0)
+    wout = _large_N(rates.expr_out).subs(P0_, P0)
 
     def a(x):
         return M_ * win.subs(m_, x) / S_in
@@ -77,19 +78,20 @@ def master_residual(rates: RateModel, P_of, S_in, S_out, at):
 def unbiased():
     """Derive eq. (expo) and check it. Returns a dict of the results and of the checks."""
     rates = make("unbiased")
-    P_j = law(rates).subs(z, sp.exp(-c))  # P0 z^j, z = e^{-c} < 1 for the sums to converge
+    P_j = law(rates)  # P0 z^j (the sums converge for z < 1)
     P0_val = sp.solve(sp.Eq(P0_ + _sum(P_j), 1), P0_)[0]  # normalisation
-    c_val = sp.solve(sp.Eq(_sum(j * P_j).subs(P0_, P0_val), lam), c)[0]  # mean lambda
-    A_val = sp.simplify(P0_val.subs(c, c_val))
+    z_val = sp.solve(sp.Eq(_sum(j * P_j).subs(P0_, P0_val), lam), z)[0]  # mean lambda
+    c_val = sp.simplify(-sp.log(z_val))
+    A_val = sp.simplify(P0_val.subs(z, z_val))
     S_in, S_out = sp.Integer(1), 1 - A_val  # M sum W_in P, M sum_{m>=1} W_out P
 
     def P_of(x):
-        return A_val * sp.exp(-c_val * x)
+        return A_val * z_val ** x
 
     residuals = [sp.simplify(master_residual(rates, P_of, S_in, S_out, x)) for x in (0, 1, j + 1)]
     return {
-        "P0": P0_val, "c": c_val, "A": A_val,
-        "c_is_paper": sp.simplify(c_val - sp.log(1 + 1 / lam)) == 0,
+        "P0": A_val, "z": z_val, "c": c_val, "A": A_val,
+        "c_is_paper": sp.simplify(sp.expand_log(c_val - sp.log(1 + 1 / lam), force=True)) == 0,
         "A_is_paper": sp.simplify(A_val - (1 - sp.exp(-c_val))) == 0,
         "master_residuals": residuals,
         "solves_master": all(r == 0 for r in residuals),
@@ -99,23 +101,24 @@ def unbiased():
 def biased():
     """Derive eq. (expo2), its amplitude and the implicit equation for alpha, and check them."""
     rates = make("biased")
-    a = sp.Symbol("a", positive=True)  # (1 - P0) z = e^{-a} < 1 for the sums to converge
-    P_j = sp.simplify(law(rates).subs(z, sp.exp(-a) / (1 - P0_)))
-    a_val = sp.solve(sp.Eq(_sum(j * P_j), lam), a)[0]  # mean lambda
-    z_val = sp.simplify((sp.exp(-a_val) / (1 - P0_)))
-    P0_val = 1 - sp.exp(-alpha)
-    P_j1 = sp.simplify(P_j.subs(a, a_val).subs(P0_, P0_val))
-    A_val = sp.simplify(P_j1 * j * sp.exp(alpha * j))
-    implicit = sp.simplify(P0_val + _sum(A_val * sp.exp(-alpha * j) / j))  # = 1 fixes alpha
-    paper_implicit = 1 - sp.exp(-alpha) - lam * (sp.exp(alpha) - 1) * sp.log(1 - sp.exp(-alpha))
-    mean = _sum(A_val * sp.exp(-alpha * j))
+    w = sp.Symbol("w", positive=True)  # w = (1 - P0) z: the sums converge for w < 1
+    P_j = sp.simplify(law(rates).subs(z, w / (1 - P0_)))
+    w_val = sp.solve(sp.Eq(_sum(j * P_j), lam), w)[0]  # mean lambda
+    z_val = sp.simplify(w_val / (1 - P0_))
+    q = sp.exp(-alpha)
+    P0_val = 1 - q
+    A_val = sp.simplify((P_j * j / w ** j).subs(P0_, P0_val))  # P_j = A w^j / j, w = e^{-alpha}
+    implicit = sp.simplify((P0_ + _sum(P_j)).subs(w, w_val).subs(P0_, P0_val))  # = 1 fixes alpha
+    paper_implicit = 1 - q - lam * (sp.exp(alpha) - 1) * sp.log(1 - q)
+    mean = sp.simplify(_sum(j * P_j).subs(w, w_val).subs(P0_, P0_val))
     S_in = sp.simplify(P0_val + (1 - P0_val) / lam * mean)
     S_out = sp.simplify(mean / lam)
 
     def P_of(x):
-        return P0_val if x == 0 else A_val * sp.exp(-alpha * x) / x
+        return P0_val if x == 0 else A_val * q ** x / x
 
-    residuals = [sp.simplify(master_residual(rates, P_of, S_in, S_out, x)) for x in (0, 1, j + 1)]
+    residuals = [sp.simplify(master_residual(rates, P_of, S_in, S_out, x, P0_val))
+                 for x in (0, 1, j + 1)]
     return {
         "z": z_val, "P0": P0_val, "A": A_val, "implicit": sp.Eq(implicit, 1),
         "z_is_one": z_val == 1,
@@ -134,11 +137,12 @@ def power(beta=sp.Symbol("beta", positive=True)):
     rates = make("power", beta=1.0)
     first, _ = ratios(rates)  # (1/M)/mu
     b = sp.sympify(beta)
-    win = mu_ * (1 - P0_) * k ** b
+    q = sp.Symbol("q", positive=True)  # q = 1 - P0
+    win = mu_ * q * k ** b
     wout = mu_ * (k + 1) ** b
-    P_j = P0_ * z ** j * first * (1 - P0_) ** (j - 1) / j ** b
+    P_j = (1 - q) * z ** j * first * q ** (j - 1) / j ** b
     ratio = sp.simplify(P_j.subs(j, k + 1) / P_j.subs(j, k) - z * win / wout)
-    form = sp.simplify(P_j * j ** b * ((1 - P0_) * z) ** (-j))  # constant A in j
+    form = sp.simplify(sp.powsimp(P_j * j ** b * (q * z) ** (-j), force=True))  # A, constant in j
     return {"law": P_j, "detailed_balance_residual": ratio,
             "detailed_balance": ratio == 0, "amplitude": form, "amplitude_constant": form.diff(j) == 0}
 

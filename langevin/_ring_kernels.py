@@ -1,8 +1,10 @@
 """Numba kernels of the 1D ring: event-driven collisions inside each step.
 
 State: unwrapped positions x (sorted, x[0] <= ... <= x[N-1] <= x[0] + L: point rods never
-pass each other, so the unwrapped chain keeps its order forever), velocities v, and per
-particle the local time ``tl`` within the current step up to which ``x`` is up to date.
+pass each other, so the unwrapped chain keeps its order forever) and velocities v. Within
+a step, ``x[i]`` holds the position extrapolated back to the start of the step along the
+current velocity (x_i(t) = x[i] + v[i] t), so a collision touches only its two partners and
+the end of the step is one pass x += v h.
 Pair k joins particles k and k+1 (pair N-1 joins N-1 and 0, across the seam, offset L).
 
 A step of length h, after the thermostat has acted on v, is the exact ballistic motion
@@ -102,9 +104,9 @@ def heap_remove(hkey, hid, hpos, size, p):
 
 # -- the ring -------------------------------------------------------------------------------
 @njit(cache=True, inline="always")
-def _meeting_time(x, v, tl, L, N, p, t, h):
-    """Meeting time (within the step, > t allowed up to h) of pair p, both partners brought
-    to time t; inf if they separate or meet after h."""
+def _meeting_time(x, v, L, N, p, t, h):
+    """Meeting time (in [t, h) within the step) of pair p, seen from time t; inf if the
+    partners separate or meet after h."""
     a = p
     b = p + 1
     off = 0.0
@@ -114,7 +116,9 @@ def _meeting_time(x, v, tl, L, N, p, t, h):
     w = v[a] - v[b]
     if w <= 0.0:
         return math.inf
-    gap = (x[b] + v[b] * (t - tl[b]) + off) - (x[a] + v[a] * (t - tl[a]))
+    gap = (x[b] + v[b] * t + off) - (x[a] + v[a] * t)
+    if gap >= w * (h - t):          # no meeting within the step (no division needed)
+        return math.inf
     if gap < 0.0:
         gap = 0.0
     tm = t + gap / w
@@ -122,16 +126,16 @@ def _meeting_time(x, v, tl, L, N, p, t, h):
 
 
 @njit(cache=True)
-def _refresh(x, v, tl, L, N, p, t, h, hkey, hid, hpos, size):
-    tm = _meeting_time(x, v, tl, L, N, p, t, h)
+def _refresh(x, v, L, N, p, t, h, hkey, hid, hpos, size):
+    tm = _meeting_time(x, v, L, N, p, t, h)
     if tm < math.inf:
         return heap_set(hkey, hid, hpos, size, p, tm)
     return heap_remove(hkey, hid, hpos, size, p)
 
 
 @njit(cache=True)
-def _sweep(x, v, tl, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
-    """Finish the previous step (bring every x to h_prev), apply the thermostat map
+def _sweep(x, v, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
+    """Finish the previous step (x += v h_prev), apply the thermostat map
     v <- a v + s xi, remove the centre-of-mass velocity if asked, and put every pair that
     meets within the next step of length h into the (empty) heap.
 
@@ -141,10 +145,9 @@ def _sweep(x, v, tl, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
     before = 0.0
     after = 0.0
     momentum = 0.0
+    size = 0
     for i in range(N):
-        if h_prev > 0.0:
-            x[i] += v[i] * (h_prev - tl[i])
-            tl[i] = 0.0
+        x[i] += v[i] * h_prev
         vi = v[i]
         before += vi * vi
         if s != 0.0:
@@ -154,23 +157,26 @@ def _sweep(x, v, tl, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
         v[i] = vi
         after += vi * vi
         momentum += vi
+        # pair (i-1, i) is final now; meeting times depend on relative velocities only,
+        # so the centre-of-mass shift below changes none of them
+        if h > 0.0 and i > 0:
+            tm = _meeting_time(x, v, L, N, i - 1, 0.0, h)
+            if tm < math.inf:
+                size = heap_set(hkey, hid, hpos, size, i - 1, tm)
+    if h > 0.0:
+        tm = _meeting_time(x, v, L, N, N - 1, 0.0, h)
+        if tm < math.inf:
+            size = heap_set(hkey, hid, hpos, size, N - 1, tm)
     if remove_com:
         m = momentum / N
         for i in range(N):
             v[i] -= m
         after -= N * m * m
-    size = 0
-    if h > 0.0:
-        # meeting times depend on relative velocities only: the c.o.m. shift changes none
-        for p in range(N):
-            tm = _meeting_time(x, v, tl, L, N, p, 0.0, h)
-            if tm < math.inf:
-                size = heap_set(hkey, hid, hpos, size, p, tm)
     return size, 0.5 * (after - before)
 
 
 @njit(cache=True)
-def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
+def ring_chunk(x, v, last, pcount, pstamp, L, r, tc, t0, h, n,
                a_first, s_first, a_full, s_full, a_last, s_last, remove_com, rng,
                hkey, hid, hpos, max_step, max_particle, stamp0):
     """Advance the ring by ``n`` steps of length ``h``: thermostat map (a_first, s_first),
@@ -190,7 +196,7 @@ def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
     dissipated = 0.0
     collisions = 0
     tc_elastic = 0
-    size, inj = _sweep(x, v, tl, L, 0.0, h, a_first, s_first, remove_com, rng, hkey, hid, hpos)
+    size, inj = _sweep(x, v, L, 0.0, h, a_first, s_first, remove_com, rng, hkey, hid, hpos)
     injected += inj
     for step in range(n):
         tstep = t0 + step * h
@@ -201,16 +207,14 @@ def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
             p = hid[0]
             i = p
             j = p + 1 if p + 1 < N else 0
-            x[i] += v[i] * (t - tl[i])
-            tl[i] = t
-            x[j] += v[j] * (t - tl[j])
-            tl[j] = t
             tabs = tstep + t
             re = r
             if tc > 0.0 and (tabs - last[i] < tc or tabs - last[j] < tc):
                 re = 1.0
                 tc_elastic += 1
             vi, vj, loss = collide_1d(v[i], v[j], re)
+            x[i] += (v[i] - vi) * t      # keep x_i(t) = x[i] + v[i] t continuous at t
+            x[j] += (v[j] - vj) * t
             v[i] = vi
             v[j] = vj
             dissipated += loss
@@ -228,10 +232,10 @@ def ring_chunk(x, v, tl, last, pcount, pstamp, L, r, tc, t0, h, n,
             if in_step > max_step:
                 return COLLAPSE_STEP, injected, dissipated, collisions, tc_elastic, tabs, i, in_step
             size = heap_remove(hkey, hid, hpos, size, p)
-            size = _refresh(x, v, tl, L, N, p - 1 if p > 0 else N - 1, t, h, hkey, hid, hpos, size)
-            size = _refresh(x, v, tl, L, N, j, t, h, hkey, hid, hpos, size)
+            size = _refresh(x, v, L, N, p - 1 if p > 0 else N - 1, t, h, hkey, hid, hpos, size)
+            size = _refresh(x, v, L, N, j, t, h, hkey, hid, hpos, size)
         last_step = step == n - 1
-        size, inj = _sweep(x, v, tl, L, h, 0.0 if last_step else h,
+        size, inj = _sweep(x, v, L, h, 0.0 if last_step else h,
                            a_last if last_step else a_full, s_last if last_step else s_full,
                            remove_com, rng, hkey, hid, hpos)
         injected += inj

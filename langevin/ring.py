@@ -97,7 +97,6 @@ class Ring(ParticleModel):
         self.rng = np.random.default_rng(dyn)
         self.t = 0.0
         self.steps = 0
-        self.tl = np.zeros(self.N)
         self.last = np.full(self.N, -np.inf)
         self.pcount = np.zeros(self.N, dtype=np.int64)
         self.pstamp = np.full(self.N, -1, dtype=np.int64)
@@ -120,7 +119,7 @@ class Ring(ParticleModel):
             return self._advance_free(n)
         (a_1, s_1, com), (a_f, s_f, _), (a_2, s_2, _) = self.first, self.full, self.last_kick
         status, inj, diss, ncoll, n_tc, t_fail, i_fail, count = K.ring_chunk(
-            self.x, self.v, self.tl, self.last, self.pcount, self.pstamp, self.L, self.r, self.tc,
+            self.x, self.v, self.last, self.pcount, self.pstamp, self.L, self.r, self.tc,
             self.t, self.dt, n, a_1, s_1, a_f, s_f, a_2, s_2, com, self.rng, *self.heap,
             self.max_step, self.max_particle, self.steps)
         if status != K.OK:

@@ -19,13 +19,13 @@ def bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, samples, observe, seed
             "observe": observe}
 
 
-def correlation_check(name, d, N, tau_c, l, paper_d2, size, out, burn_in, duration, R_max):
+def correlation_check(name, title, d, N, tau_c, l, paper_d2, size, out, burn_in, duration, R_max):
     """Run both regimes, fit d2 over the range detected above l, plot C(R)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    check = Check(name, TITLE if d == 1 else f"C(R) and d2 of the Bird process in {d}D", size)
+    check = Check(name, title, size)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for (regime, tau, r), d2_paper in zip(REGIMES, paper_d2):
         res = scenes.run(bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, 50, {
@@ -55,7 +55,7 @@ def correlation_check(name, d, N, tau_c, l, paper_d2, size, out, burn_in, durati
 
 def run(size, out):
     if size == "quick":
-        return correlation_check("fig12_correlation_1d", 1, 500, 0.5, 0.4, (0.55, 1.0), size, out,
+        return correlation_check("fig12_correlation_1d", TITLE, 1, 500, 0.5, 0.4, (0.55, 1.0), size, out,
                                  burn_in=100.0, duration=50.0, R_max=125.0)
-    return correlation_check("fig12_correlation_1d", 1, 2000, 0.5, 0.4, (0.55, 1.0), size, out,
+    return correlation_check("fig12_correlation_1d", TITLE, 1, 2000, 0.5, 0.4, (0.55, 1.0), size, out,
                              burn_in=500.0, duration=1000.0, R_max=500.0)

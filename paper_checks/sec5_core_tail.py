@@ -11,8 +11,9 @@ pairs with |v - v'| > u_c, so |var tau / (tau_c T_F) - 1| <= 2 q + tau_c / tau. 
 U ~ (u_c / tau_c) |v|, so P ~ exp(-|v| / b), b = T_F tau_c / (tau u_c), steepened by the
 bath term v^2 / (2 T_F): |b_fit / b - 1| <= v_hi tau_c / (tau u_c) over a fit ending at
 v_hi. Exponents of the free fit exp(-(|v|/b)^alpha) within 0.25 of the paper's form
-(nearer to it than to the next one). Particles within 4 block standard errors of the
-stationary law.
+(nearer to it than to the next one). Particles at dt and 2 dt, extrapolated to dt -> 0 with
+the scheme's weak order 2 (the bias at dt = tau_c / 10 is several standard errors), within
+4 combined block standard errors of the stationary law.
 """
 from __future__ import annotations
 
@@ -50,12 +51,17 @@ def run(size: str, out) -> Check:
     cdf = np.concatenate([[0.0], np.cumsum(P) * d])
     q = float(np.sum(P * d * (1 - (np.interp(v + u_c, faces, cdf) - np.interp(v - u_c, faces, cdf)))))
     b_pred = T_F * tau_c / (tau * u_c)
-    n, duration = (20000, 2.0) if size == "quick" else (10 ** 6, 20.0)
-    res = scenes.run({"model": "meanfield", "seed": 7,
-                      "params": {**p, "N": n, "dt": 0.005, "method": "particles"},
-                      "time": {"burn_in": 3.0, "duration": duration, "sample_every": 0.05},
-                      "observe": {"T_g": True, "a2": True, "velocity_pdf": {"bins": 121, "v_max": 1.2},
-                                  "tails": True}})["observables"]
+    n, dt, duration = (20000, 0.001, 0.5) if size == "quick" else (10 ** 6, 0.0005, 5.0)
+    runs = [scenes.run({"model": "meanfield", "seed": 7,
+                        "params": {**p, "N": n, "dt": h, "method": "particles"},
+                        "time": {"burn_in": 0.5, "duration": duration, "sample_every": 0.01},
+                        "observe": {"T_g": True, "a2": True, "tails": True,
+                                    "velocity_pdf": {"bins": 121, "v_max": 1.2}}})["observables"]
+            for h in (dt, 2 * dt)]
+    res = runs[0]
+    # weak order 2: X(0) = X(dt) + (X(dt) - X(2 dt)) / 3, standard errors combined
+    rich = {k: (runs[0][k]["value"] + (runs[0][k]["value"] - runs[1][k]["value"]) / 3,
+                math.hypot(4 / 3 * runs[0][k]["stderr"], runs[1][k]["stderr"] / 3)) for k in ("T_g", "a2")}
     pred = tau_c / tau * T_F
     rows = [
         Row("core variance (Gaussian fit, |v| < sigma)", core, None, pred,
@@ -68,10 +74,12 @@ def run(size: str, out) -> Check:
             f"|x/paper - 1| <= v_hi tau_c/(tau u_c) = {v_hi * tau_c / (tau * u_c):.3f}"),
         Row("tail exponent alpha, beta' = 1/2", fits32["free"]["alpha"], None, 1.5,
             abs(fits32["free"]["alpha"] - 1.5) < 0.25, "within 0.25"),
-        Row("particles T_g", res["T_g"]["value"], res["T_g"]["stderr"], f"stat. {st.T_g:.4g}",
-            abs(res["T_g"]["value"] - st.T_g) < 4 * res["T_g"]["stderr"], "4 stderr"),
-        Row("particles a2", res["a2"]["value"], res["a2"]["stderr"], f"stat. {st.a2:.3g}",
-            abs(res["a2"]["value"] - st.a2) < 4 * res["a2"]["stderr"], "4 stderr"),
+        Row(f"particles T_g, dt = {dt:g}", res["T_g"]["value"], res["T_g"]["stderr"], f"stat. {st.T_g:.4g}",
+            None, "(time-step bias O(dt^2) not removed)"),
+        Row("particles T_g, dt -> 0 (Richardson)", rich["T_g"][0], rich["T_g"][1], f"stat. {st.T_g:.4g}",
+            abs(rich["T_g"][0] - st.T_g) < 4 * rich["T_g"][1], "4 stderr"),
+        Row("particles a2, dt -> 0 (Richardson)", rich["a2"][0], rich["a2"][1], f"stat. {st.a2:.3g}",
+            abs(rich["a2"][0] - st.a2) < 4 * rich["a2"][1], "4 stderr"),
         Row("particles tail exponent alpha", res["tails"]["free"]["alpha"], None, 1.0, None,
             "(fit of the histogram, for the record)"),
     ]

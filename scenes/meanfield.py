@@ -129,7 +129,7 @@ def _curves(grid, P, force, want):
 
 
 def _tails(v, pdf, err, t_g, v_lo):
-    keep = pdf > 1e-12 * pdf.max() if err is None else pdf > 2 * err  # where P is resolved
+    keep = pdf > 1e-12 * pdf.max() if err is None else pdf > 5 * err  # where P is resolved
     v_hi = float(np.max(np.abs(v[keep]))) if keep.any() else 0.0
     return stationary.tail_fits(v, pdf, v_lo * math.sqrt(t_g), v_hi, err)
 

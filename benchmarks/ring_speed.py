@@ -1,0 +1,91 @@
+"""Throughput of the ring kernel: particle-steps/s and collisions/s against N, in the
+homogeneous and clustered regimes, against the cost of drawing the step's random numbers
+alone (one normal per particle-step, same Generator) and against the plain-numpy ring
+(langevin.reference: vectorised bath, collisions found by an all-pairs scan).
+
+    python benchmarks/ring_speed.py [--quick]
+
+Prints a table (medians of repeats) and writes benchmarks/ring_speed.json.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+from langevin import Ring
+from langevin.reference import ring_steps
+
+REGIMES = {"homogeneous": dict(tau=0.01, r=0.99), "clustered": dict(tau=100.0, r=0.7, tc=1e-5)}
+
+
+@njit(cache=True)
+def _draw(out, n, rng):
+    for _ in range(n):
+        for i in range(out.size):
+            out[i] = rng.standard_normal()
+
+
+def median_time(fn, repeats):
+    times = []
+    for _ in range(repeats):
+        t0 = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t0)
+    return float(np.median(times))
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--quick", action="store_true", help="smaller sizes")
+    args = ap.parse_args(argv)
+    sizes = [1000, 10_000, 100_000] if args.quick else [1000, 10_000, 100_000, 1_000_000]
+    work = 2e6 if args.quick else 2e7            # particle-steps per timed call
+    repeats = 3 if args.quick else 5
+    rows = []
+    for regime, kw in REGIMES.items():
+        for N in sizes:
+            sim = Ring(N=N, dt=0.01, seed=1, **kw)
+            sim.advance(int(20 / 0.01) if N <= 10_000 else 100)   # relax into the regime
+            n = max(1, int(work / N))
+            sim.advance(n)                                    # compiled and warm
+            counts = []
+
+            def kernel():
+                counts.append(sim.advance(n).collisions)
+            t_kernel = median_time(kernel, repeats)
+            buf = np.empty(N)
+            rng = np.random.default_rng(2)
+            _draw(buf, 1, rng)
+            t_floor = median_time(lambda: _draw(buf, n, rng), repeats)
+            row = {"regime": regime, "N": N, "steps": n,
+                   "particle_steps_per_s": N * n / t_kernel,
+                   "collisions_per_s": float(np.median(counts)) / t_kernel,
+                   "collisions_per_particle_step": float(np.median(counts)) / (N * n),
+                   "ratio_to_rng_floor": t_kernel / t_floor}
+            if N <= 10_000:
+                m = max(1, int((2e5 if args.quick else 1e6) / N))
+                x, v = sim.x.copy(), sim.v.copy()
+                g = np.random.default_rng(3)
+                t_numpy = median_time(lambda: ring_steps(x, v, sim.L, sim.r, sim.dt, m, sim.tau,
+                                                         sim.T_F, "langevin", g), 1)
+                t_k = median_time(lambda: sim.advance(m), repeats)
+                row["speedup_vs_numpy"] = t_numpy / t_k
+            rows.append(row)
+            print(f"{regime:>12} N={N:>8}: {row['particle_steps_per_s']:.3g} particle-steps/s, "
+                  f"{row['collisions_per_s']:.3g} collisions/s, "
+                  f"{row['ratio_to_rng_floor']:.2f}x the RNG floor"
+                  + (f", {row['speedup_vs_numpy']:.0f}x plain numpy" if "speedup_vs_numpy" in row else ""),
+                  flush=True)
+    out = {"machine": f"{platform.processor() or platform.machine()}, {platform.python_version()}, one core",
+           "rows": rows}
+    Path(__file__).with_name("ring_speed.json").write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,67 @@
+"""Fig. 14: T_g, d2 and chi against N for the 1D Bird process (tau_c = 0.5, l = 0.4,
+tau = 100, r = 0.5): a good thermodynamic limit, the values settle as N grows."""
+from __future__ import annotations
+
+import math
+
+import scenes
+
+from . import Check, Row
+from .fig12_correlation_1d import bird_scene
+
+TITLE = "T_g, d2 and chi against N, Bird 1D (Fig. 14)"
+
+
+def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, verdict=True):
+    """Run each N; the check: the two largest N agree within 4 combined standard errors
+    (tau_c* is compared with the imposed tau_c = 0.5: paper, tau_c* >= tau_c). d2 is fitted
+    over the same stated range R in [l, 8 l] at every N."""
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    check = Check(name, title, size)
+    rows = {"T_g": [], "d2": [], "collision_rate": [], "tau_c_measured": []}
+    for N in Ns:
+        res = scenes.run(bird_scene(d, N, 100.0, 0.5, 0.5, l, burn_in, duration, 100, {
+            "T_g": True, "collision_rate": True, "tau_c_measured": True,
+            "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30,
+                                     "fit_min": l, "fit_max": 8 * l}}))["observables"]
+        ci = res["correlation_integral"]
+        rows["d2"].append((ci["d2"], ci["d2_stderr"]))
+        for k in ("T_g", "collision_rate", "tau_c_measured"):
+            rows[k].append((res[k]["value"], res[k]["stderr"]))
+    for k, vals in rows.items():
+        for N, (v, se) in zip(Ns, vals):
+            check.rows.append(Row(f"{k} at N={N}", v, se, None, None))
+        (a, sa), (b, sb) = vals[-2], vals[-1]
+        tol = 4 * math.hypot(sa, sb)
+        check.rows.append(Row(f"{k}: N={Ns[-1]} minus N={Ns[-2]}", b - a, math.hypot(sa, sb),
+                              "0 (N-independent)", abs(b - a) <= tol if verdict else None,
+                              f"+-{tol:.2g} (4 se)"))
+    v, se = rows["tau_c_measured"][-1]
+    check.rows.append(Row(f"tau_c* - tau_c at N={Ns[-1]}", v - 0.5, se, ">= 0", v - 0.5 >= -4 * se,
+                          "4 se"))
+    if not verdict:
+        check.notes = ("no verdict on N-independence at this size: the runs are shorter than "
+                       "the time the clusters take to settle; see the full size")
+    fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
+    for ax, k in zip(axes, ("T_g", "d2", "collision_rate")):
+        ax.errorbar(Ns, [x[0] for x in rows[k]], [x[1] for x in rows[k]], fmt="o-", ms=4)
+        ax.set_xscale("log")
+        ax.set_xlabel("N")
+        ax.set_title(k, fontsize=9)
+    fig.suptitle(f"Bird {d}D, tau=100, r=0.5, tau_c=0.5, l={l} [{size}]", fontsize=9)
+    fig.tight_layout()
+    check.figure = out / f"{name}.png"
+    fig.savefig(check.figure, dpi=110)
+    plt.close(fig)
+    return check
+
+
+def run(size, out):
+    if size == "quick":
+        return n_dependence("fig14_n_dependence_1d", TITLE, 1, [500, 1000, 2000], 0.4, size, out,
+                            burn_in=200.0, duration=200.0, R_max=10.0)
+    return n_dependence("fig14_n_dependence_1d", TITLE, 1, [250, 500, 1000, 2000, 4000, 8000], 0.4,
+                        size, out, burn_in=500.0, duration=1000.0, R_max=100.0)
