@@ -18,6 +18,14 @@ def _fft_convolve(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     return np.maximum(out, 0.0)  # round-off leaves |negatives| ~ 1e-17
 
 
+def convolve(a: np.ndarray, b: np.ndarray, n: int, method: str = "auto") -> np.ndarray:
+    """``(a * b)[0..n]`` of non-negative sequences: direct sums (exact for positive terms)
+    or FFT (absolute error ~1e-16 of the largest term); "auto" takes FFT for n > 2000."""
+    if method == "fft" or (method == "auto" and n > 2000):
+        return _fft_convolve(a, b, n + 1)
+    return np.convolve(a, b)[: n + 1]
+
+
 def coarse_grain(P, R: int, n: int | None = None, method: str = "auto") -> np.ndarray:
     """The law of the sum of R independent occupancies of law ``P`` (eq. (poisson)).
 
@@ -37,16 +45,16 @@ def coarse_grain(P, R: int, n: int | None = None, method: str = "auto") -> np.nd
     P = np.asarray(P, dtype=float)
     if P.ndim != 1 or P.size < 1 or np.any(P < 0) or not np.all(np.isfinite(P)):
         raise ValueError("P: must be a 1-D array of finite values >= 0")
-    if not isinstance(R, (int, np.integer)) or R < 1:
-        raise ValueError(f"R = {R!r}: must be an integer >= 1")
+    if not isinstance(R, (int, np.integer)) or R < 0:
+        raise ValueError(f"R = {R!r}: must be an integer >= 1 (0 gives the empty sum, delta_0)")
     n = P.size - 1 if n is None else n
     if n < 0:
         raise ValueError(f"n = {n}: must be >= 0")
     if method not in ("auto", "direct", "fft"):
         raise ValueError(f"method = {method!r}: must be 'auto', 'direct' or 'fft'")
-    use_fft = method == "fft" or (method == "auto" and n > 2000)
-    conv = (lambda a, b: _fft_convolve(a, b, n + 1)) if use_fft else (
-        lambda a, b: np.convolve(a, b)[: n + 1])
+    def conv(a, b):
+        return convolve(a, b, n, method)
+
     base = np.zeros(n + 1)
     base[: min(P.size, n + 1)] = P[: n + 1]
     out = np.zeros(n + 1)

@@ -23,6 +23,7 @@ import numpy as np
 from scipy import optimize, sparse
 from scipy.sparse import linalg as splinalg
 
+from .coarse import coarse_grain, convolve
 from .rates import RateError, RateModel, make
 
 
@@ -235,24 +236,6 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
     return Law(np.arange(N + 1), f, float(f[0]), np.nan, np.nan, average)
 
 
-def _power(f: np.ndarray, K: int) -> np.ndarray:
-    """``f^{*K}`` truncated to len(f), by repeated squaring (direct sums of positive terms),
-    rescaled to max 1 after each product (only ratios are used)."""
-    n = f.size
-    out = np.zeros(n)
-    out[0] = 1.0
-    base = f / f.max()
-    while K > 0:
-        if K & 1:
-            out = np.convolve(out, base)[:n]
-            out /= out.max()
-        K >>= 1
-        if K:
-            base = np.convolve(base, base)[:n]
-            base /= base.max()
-    return out
-
-
 def product_law(rates, N: int, M: int, average: str = "time", beta: float | None = None) -> Law:
     """Exact f_M(m) of the finite system from the product measure (canonical ensemble).
 
@@ -275,20 +258,20 @@ def product_law(rates, N: int, M: int, average: str = "time", beta: float | None
         return Law(m, P, 0.0, np.inf, 1.0, average)
     logf = log_weights(model, N, M, 0.5, 1.0)
     s = _tilt(logf, N / M) if N / M < np.flatnonzero(np.isfinite(logf))[-1] else 0.0
-    with np.errstate(under="ignore"):
-        f = np.exp(logf + s * m - np.max(logf + s * m))  # tilting leaves the canonical law unchanged
+    # tilting by z^m leaves the canonical law unchanged; normalised, f is the mean-field
+    # law and its convolution powers Z_K are laws too (no overflow)
+    f = _normalised(logf + s * m)
     rev = slice(None, None, -1)
     if average == "time":
-        P = f * _power(f, M - 1)[rev]
+        P = f * coarse_grain(f, M - 1, N)[rev]
     else:
         a = model.w_out(m, 0.5, 1.0, N, M)
         b = model.w_in(m, 0.5, 1.0, N, M)
-        n = N + 1
-        Z3 = _power(f, M - 3) if M >= 3 else None
-        Z2 = np.convolve(Z3, f)[:n] if M >= 3 else _power(f, 0)  # Z_{M-2} on Z3's scale
-        one = (M - 1) * (a * np.convolve(b * f, Z2)[:n][rev] + b * np.convolve(a * f, Z2)[:n][rev])
+        Z3 = coarse_grain(f, M - 3, N) if M >= 3 else None
+        Z2 = convolve(Z3, f, N) if M >= 3 else coarse_grain(f, 0, N)  # Z_{M-2}, on Z3's scale
+        one = (M - 1) * (a * convolve(b * f, Z2, N)[rev] + b * convolve(a * f, Z2, N)[rev])
         if M >= 3:
-            one = one + (M - 1) * (M - 2) * np.convolve(np.convolve(a * f, b * f)[:n], Z3)[:n][rev]
+            one = one + (M - 1) * (M - 2) * convolve(convolve(a * f, b * f, N), Z3, N)[rev]
         P = f * one
     P = P / P.sum()
     return Law(m, P, float(P[0]), float(np.exp(s)), 1.0, average)

@@ -61,7 +61,7 @@ def fit(m, f, model: str = "biased", stderr=None, *, m_min: int | None = None,
         raise ValueError(f"m and f: must be 1-D arrays of one shape, got {m.shape} and {f.shape}")
     lam = float(np.dot(m, f) / f.sum()) if f.sum() > 0 else float("nan")
     m_min = (0 if model == "unbiased" else 1) if m_min is None else m_min
-    use = (m >= m_min) & (f > 0)
+    use = (m >= m_min) & (f > 1e-290)  # subnormal values have lost their digits
     if stderr is not None:
         stderr = np.asarray(stderr, dtype=float)
         use &= (stderr > 0) & (stderr <= max_rel_err * f)

@@ -30,6 +30,11 @@ class Row:
     agrees: bool | None
     tolerance: str = ""
 
+    def __post_init__(self):
+        self.measured = float(self.measured)
+        self.stderr = None if self.stderr is None else float(self.stderr)
+        self.agrees = None if self.agrees is None else bool(self.agrees)
+
 
 @dataclass
 class Check:
@@ -42,7 +47,7 @@ class Check:
 
     @property
     def passed(self) -> bool:
-        return all(r.agrees is not False for r in self.rows)
+        return all(r.agrees is not False for r in self.rows) and bool(self.rows)
 
     def table(self) -> str:
         lines = [f"{self.name}: {self.title}  [{self.size}]  {'PASS' if self.passed else 'FAIL'}"]
@@ -61,7 +66,7 @@ class Check:
 def names() -> list[str]:
     """All check modules, in figure order."""
     here = Path(__file__).parent
-    return sorted(m.name for m in pkgutil.iter_modules([str(here))
+    return sorted(m.name for m in pkgutil.iter_modules([str(here)])
                   if m.name.startswith(("fig", "sec")))
 
 

@@ -34,6 +34,7 @@ except ModuleNotFoundError:  # pragma: no cover
 REGISTRY = {
     "ring": "scenes.ring",
     "kadanoff": "scenes.kadanoff",
+    "boxes": "scenes.boxes",
     "bird": "scenes.bird",
     "meanfield": "scenes.meanfield",
 }

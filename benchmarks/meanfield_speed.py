@@ -1,0 +1,137 @@
+"""Speed and accuracy of the mean-field model (issue 5); results in benchmarks/meanfield.md.
+
+    python3 benchmarks/meanfield_speed.py [--quick]
+
+1. Cost of one mean-field force evaluation F_i = (1/N) sum_j g(v_i - v_j) against N: the
+   exact O(N) linear sum, the exact sorted prefix sums (two-regime, beta' = 0), the FFT sum
+   (two-regime, beta' = 1/2, 4096 nodes) and the plain O(N^2) numpy sum of the same g.
+2. Particles: run time against error in T_g for (N, dt); linear g against the exact
+   T_F / (1 + gamma tau), two-regime g against the converged stationary law.
+3. PDE: run time against error for the grid size, stationary law and Fokker-Planck in time.
+
+Times are medians of repeats (numba compiled beforehand), on one core.
+"""
+from __future__ import annotations
+
+import argparse
+import math
+import platform
+import time
+
+import numpy as np
+
+import scenes
+from meanfield import FokkerPlanck, Grid, forces, particles, solve
+
+
+def median_time(fn, repeats):
+    fn()
+    times = []
+    for _ in range(repeats):
+        t = time.perf_counter()
+        fn()
+        times.append(time.perf_counter() - t)
+    return float(np.median(times))
+
+
+def force_cost(quick):
+    print("\n## 1. One force evaluation (median seconds)\n")
+    lin, sor, fft = forces.linear(2.0), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.1, 0.5, 0.3)
+    rng = np.random.default_rng(0)
+    print("| N | linear O(N) | sorted O(N log N) | fft (4096 nodes) | numpy O(N^2) | numpy / sorted | numpy / fft |")
+    print("|---|---|---|---|---|---|---|")
+    sizes = [1000, 4000, 16000] + ([] if quick else [100000, 1000000])
+    for n in sizes:
+        v = rng.standard_normal(n)
+        reps = 5 if n <= 100000 else 3
+        t_lin = median_time(lambda: particles.mean_field_force(v, lin), reps)
+        t_sor = median_time(lambda: particles.mean_field_force(v, sor), reps)
+        t_fft = median_time(lambda: particles.mean_field_force(v, fft, "fft", 4096), reps)
+        if n <= 16000:
+            t_dir = median_time(lambda: particles.direct_force(v, sor), 3)
+            ratio = f"{t_dir / t_sor:.0f} | {t_dir / t_fft:.0f}"
+            t_dir = f"{t_dir:.3g}"
+        else:
+            t_dir, ratio = "-", "- | -"
+        print(f"| {n} | {t_lin:.3g} | {t_sor:.3g} | {t_fft:.3g} | {t_dir} | {ratio} |")
+    v = rng.standard_normal(4000)
+    ref = particles.direct_force(v, fft)
+    print("\nFFT error against the O(N^2) sum, N = 4000, two-regime beta' = 1/2:\n")
+    print("| nodes | max abs error | max abs F |")
+    print("|---|---|---|")
+    for bins in (256, 1024, 4096, 16384):
+        err = np.abs(particles.mean_field_force(v, fft, "fft", bins) - ref).max()
+        print(f"| {bins} | {err:.2e} | {np.abs(ref).max():.3g} |")
+
+
+def particle_precision(quick):
+    print("\n## 2. Particles: run time against error in T_g (burn-in 2, duration 20, samples every 0.25)\n")
+    cases = [("linear", {"g": "linear", "gamma": 2.0}, 1.0 / 3.0),
+             ("two_regime", {"g": "two_regime", "tau_c": 0.1, "beta_prime": 0.0, "u_c": 0.3},
+              solve(Grid(6.0, 8192), forces.two_regime(0.1, 0.0, 0.3), 1.0, 1.0).T_g)]
+    print("| g | N | dt | wall s | T_g | stderr | error | error / stderr |")
+    print("|---|---|---|---|---|---|---|---|")
+    sizes = [1000, 10000] + ([] if quick else [100000])
+    for name, g, exact in cases:
+        for n in sizes:
+            for dt in ((0.1, 0.05, 0.025) if name == "linear" else (0.05, 0.025, 0.0125)):
+                s = {"model": "meanfield", "seed": 1,
+                     "params": {"N": n, "tau": 1.0, "T_F": 1.0, "dt": dt, "method": "particles", **g},
+                     "time": {"burn_in": 2.0, "duration": 20.0, "sample_every": 0.25},
+                     "observe": {"T_g": True}}
+                res = scenes.run(s)
+                t = res["observables"]["T_g"]
+                err = t["value"] - exact
+                print(f"| {name} | {n} | {dt} | {res['wall_time']:.2f} | {t['value']:.5f} | {t['stderr']:.1e} "
+                      f"| {err:+.1e} | {err / t['stderr']:+.1f} |")
+    print(f"\nreference T_g: linear 1/3 (exact), two-regime {cases[1][2]:.6f} (stationary law, 8192 cells)")
+
+
+def million():
+    print("\n## 2b. N = 10^6 particles through the scene runner (burn-in 0.5, duration 0.5, dt = 0.01)\n")
+    print("| g | force_method | wall s | particle-steps / s | T_g | stderr |")
+    print("|---|---|---|---|---|---|")
+    for g, method in (("linear", "auto"), ("two_regime", "auto"), ("two_regime", "fft")):
+        s = {"model": "meanfield", "seed": 1,
+             "params": {"N": 10 ** 6, "tau": 1.0, "T_F": 1.0, "dt": 0.01, "g": g, "tau_c": 0.1,
+                        "u_c": 0.3, "force_method": method, "method": "particles"},
+             "time": {"burn_in": 0.5, "duration": 0.5, "sample_every": 0.05},
+             "observe": {"T_g": True}}
+        res = scenes.run(s)
+        t = res["observables"]["T_g"]
+        print(f"| {g} | {method} | {res['wall_time']:.1f} | {1e6 * 100 / res['wall_time']:.2e} "
+              f"| {t['value']:.5f} | {t['stderr']:.1e} |")
+
+
+def pde_precision(quick):
+    print("\n## 3. PDE: run time against error for the grid (two-regime tau_c = 0.1, beta' = 0, u_c = 0.3, tau = T_F = 1)\n")
+    f = forces.two_regime(0.1, 0.0, 0.3)
+    ref = solve(Grid(6.0, 16384), f, 1.0, 1.0)
+    print("| cells | stationary s | iterations | T_g error | FP to t = 10 (dt = 0.01) s | FP T_g error |")
+    print("|---|---|---|---|---|---|")
+    for cells in (128, 256, 512, 1024, 2048) + (() if quick else (4096,)):
+        grid = Grid(6.0, cells)
+        t_st = median_time(lambda: solve(grid, f, 1.0, 1.0), 3)
+        st = solve(grid, f, 1.0, 1.0)
+        solver = FokkerPlanck(grid, f, 1.0, 1.0, 0.01)
+        box = {}
+        t_fp = median_time(lambda: box.update(p=solver.advance(grid.gaussian(1.0), 1000)), 1 if cells > 1024 else 3)
+        print(f"| {cells} | {t_st:.3g} | {st.iterations} | {st.T_g - ref.T_g:+.2e} | {t_fp:.3g} "
+              f"| {grid.moment(box['p'], 2) - ref.T_g:+.2e} |")
+    print(f"\nreference: stationary law on 16384 cells, T_g = {ref.T_g:.8f}, a2 = {ref.a2:.6f}")
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--quick", action="store_true", help="smaller sizes")
+    args = parser.parse_args()
+    print(f"# meanfield benchmark\n\nmachine: {platform.processor() or platform.machine()}, "
+          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
+    force_cost(args.quick)
+    particle_precision(args.quick)
+    million()
+    pde_precision(args.quick)
+
+
+if __name__ == "__main__":
+    main()

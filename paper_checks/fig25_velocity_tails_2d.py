@@ -1,0 +1,68 @@
+"""Fig. 25: rescaled velocity pdfs of the 2D Bird process and their tails: (a) N = 10000,
+tau = 0.01, r = 0.99, Gaussian; (b) N = 3000, tau = 5, r = 0.5 (tau_c = 0.5, l = 0.63),
+exp(-v^(3/2)/1.25); (c) N = 10000, tau = 100, r = 0.2, exp(-v/0.7); (a), (c): tau_c = 0.05,
+l = 0.22."""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+import scenes
+
+from . import Check, Row
+from .fig12_correlation_1d import bird_scene
+
+TITLE = "Velocity tails of the Bird process in 2D (Fig. 25)"
+
+CASES = (("a", 0.01, 0.99, 0.05, 0.22, 2.0, None), ("b", 5.0, 0.5, 0.5, 0.63, 1.5, 1.25),
+         ("c", 100.0, 0.2, 0.05, 0.22, 1.0, 0.7))
+
+
+def tail_fit(u, pdf, se, k, u_min):
+    """Weighted fit of log P = c - |u|^k / b over |u| >= u_min; returns (b, rms in se)."""
+    sel = (np.abs(u) >= u_min) & (pdf > 0) & (se > 0)
+    x = np.abs(u[sel]) ** k
+    y = np.log(pdf[sel])
+    w = (pdf[sel] / se[sel]) ** 2
+    A = np.c_[np.ones(x.size), -x]
+    coef = np.linalg.solve((A * w[:, None]).T @ A, (A * w[:, None]).T @ y)
+    rms = float(np.sqrt(np.mean(w * (A @ coef - y) ** 2)))
+    return 1.0 / coef[1], rms
+
+
+def run(size, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    check = Check("fig25_velocity_tails_2d", TITLE, size)
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    for name, tau, r, tau_c, l, k_paper, b_paper in CASES:
+        N = {"quick": 1000, "full": 3000 if name == "b" else 10000}[size]
+        burn, dur = (100.0, 50.0) if size == "quick" else (300.0, 1000.0)
+        pdf = scenes.run(bird_scene(2, N, tau, r, tau_c, l, burn, dur, 200, {
+            "velocity_pdf": {"bins": 81, "vmax": 8.0}}))["observables"]["velocity_pdf"]
+        sig = math.sqrt(pdf["T"])
+        u, p, se = pdf["v"] / sig, pdf["pdf"] * sig, pdf["stderr"] * sig
+        fits = {k: tail_fit(u, p, se, k, 1.5) for k in (2.0, 1.5, 1.0)}
+        best = min(fits, key=lambda k: fits[k][1])
+        check.rows.append(Row(f"({name}) best tail exponent of 2, 1.5, 1 (tau={tau}, r={r})", best, None,
+                              k_paper, best == k_paper, "smallest weighted residual, |v| >= 1.5 sigma"))
+        if b_paper is not None:
+            check.rows.append(Row(f"({name}) b of exp(-|v/sigma|^{k_paper:g}/b)", fits[k_paper][0], None,
+                                  b_paper, None, "fit of the paper, no error given"))
+        ok = p > 0
+        ax.semilogy(u[ok], p[ok], "o", ms=3, label=f"({name}) tau={tau}, r={r}")
+    uu = np.linspace(-6, 6, 200)
+    ax.semilogy(uu, np.exp(-uu ** 2 / 2) / math.sqrt(2 * math.pi), "k--", lw=0.8, label="Gaussian")
+    ax.set_ylim(1e-6, 1)
+    ax.set_xlabel("v / sigma")
+    ax.set_ylabel("P(v / sigma)")
+    ax.set_title(f"Bird 2D [{size}]", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    check.figure = out / "fig25_velocity_tails_2d.png"
+    fig.savefig(check.figure, dpi=110)
+    plt.close(fig)
+    return check

@@ -1,0 +1,88 @@
+"""Section IV, eq. (expo2): the biased model, alpha ~= 0.14 at N = 300, M = 100, by the
+three methods (exact law, master equation, Gillespie) on one figure, and the sympy
+derivation of the law substituted back into the master equation."""
+from __future__ import annotations
+
+import numpy as np
+from scipy import stats
+
+import boxes
+from boxes import symbolic
+
+from . import Check, Row
+
+TITLE = "Biased boxes model: P_m = A e^-alpha m / m, alpha at N=300, M=100 (sec. IV)"
+
+
+def three_methods(check, ax, rates, N, M, hops, seed, beta=None, form="biased", label=""):
+    """Exact (mean-field) law, master-equation stationary solve and Gillespie (per hop) for
+    one model, drawn on ``ax``; appends rows for alpha and the Gillespie agreement.
+    Returns ``(alpha_exact, alpha_master, gillespie fit)``."""
+    law = boxes.stationary(rates, N, M, beta=beta)
+    keep = law.P >= 1e-12 * law.P.max()
+    a_exact = boxes.fit(law.m[keep], law.P[keep], form).alpha
+    P_master = boxes.master_stationary(rates, N, M, beta=beta)[0]
+    a_master = boxes.fit(law.m[keep], P_master[keep], form).alpha
+    sim = boxes.simulate(rates, N, M, hops, beta=beta, rng=np.random.default_rng(seed))
+    g = boxes.fit(sim.m, sim.f_hop, form, stderr=sim.stderr_hop)
+    ok = sim.stderr_hop > 0
+    m = law.m
+    ax.semilogy(m[keep], law.P[keep], "k-", lw=1.0, label=f"{label}exact (mean field)")
+    ax.semilogy(m[keep], P_master[keep], "c--", lw=1.5, label=f"{label}master, stationary")
+    ax.errorbar(m[ok], sim.f_hop[ok], yerr=sim.stderr_hop[ok], fmt="o", ms=2.5, capsize=1,
+                label=f"{label}Gillespie M={M}, {hops:.0e} hops")
+    check.rows.append(Row(f"{label}max |P_master - P_exact|", float(np.abs(P_master - law.P).max()),
+                          None, "0 (same law)", bool(np.abs(P_master - law.P).max() < 1e-10), "< 1e-10"))
+    return law, a_exact, a_master, g, sim
+
+
+def run(size, out):
+    import matplotlib
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    N, M = 300, 100
+    hops = 2_000_000 if size == "quick" else 200_000_000
+    check = Check("sec4_biased", TITLE, size)
+    fig, ax = plt.subplots(figsize=(6, 4.2))
+    law, a_exact, a_master, g, sim = three_methods(check, ax, "biased", N, M, hops, seed=4)
+    tol = "paper quotes 0.14: +-0.01 (one unit of its last digit)"
+    check.rows.append(Row("alpha, exact law (N=300, M->inf)", a_exact, 0.0, 0.14,
+                          bool(abs(a_exact - 0.14) <= 0.01), tol))
+    check.rows.append(Row("alpha, master equation", a_master, 0.0, 0.14,
+                          bool(abs(a_master - 0.14) <= 0.01), tol))
+    check.rows.append(Row("alpha, Gillespie fit (M=100)", g.alpha, g.stderr["alpha"], 0.14,
+                          bool(abs(g.alpha - 0.14) <= 0.01 + 3 * g.stderr["alpha"]), tol + " + 3 se"))
+    check.rows.append(Row("alpha = -ln(1 - P0), exact law", float(-np.log(1 - law.P0)), 0.0,
+                          f"{a_exact:.6g} (fit)", bool(abs(-np.log(1 - law.P0) - a_exact) < 1e-9),
+                          "P0 = 1 - e^-alpha, < 1e-9"))
+    # Gillespie (finite M = 100) against the mean-field law: agreement up to O(1/M)
+    law_fin = boxes.finite_law("biased", 8, 4, average="hop")
+    small = boxes.simulate("biased", 8, 4, 400_000 if size == "quick" else 40_000_000,
+                           rng=np.random.default_rng(5))
+    ok = small.stderr_hop > 0
+    z = np.abs(small.f_hop[ok] - law_fin.P[ok]) / small.stderr_hop[ok]
+    zc = float(stats.t.ppf(1 - 0.001 / (2 * ok.sum()), 15))
+    check.rows.append(Row("Gillespie vs enumerated finite law, N=8, M=4: max |z|", float(z.max()),
+                          None, "0", bool(z.max() < zc), f"< {zc:.2f} (t_15, p=0.001 Bonferroni)"))
+    d = symbolic.biased()
+    for key, what in (("z_is_one", "fugacity z = 1"), ("A_is_paper", "A = lambda (e^alpha - 1)"),
+                      ("implicit_is_paper", "implicit equation for alpha"),
+                      ("solves_master", "law solves the master equation")):
+        check.rows.append(Row(f"sympy: {what}", float(d[key]), None, "1 (true)", bool(d[key]), "exact"))
+    A = N / M * (np.exp(0.14) - 1)
+    mm = np.arange(1, law.m[law.P >= 1e-12].max() + 1)
+    ax.semilogy(mm, A * np.exp(-0.14 * mm) / mm, "r:", lw=1.2, label="paper: (1/m) e^-0.14 m")
+    ax.set_xlabel("m")
+    ax.set_ylabel("P_m")
+    ax.set_title(f"biased model, N={N}, M={M} [{size}]", fontsize=9)
+    ax.legend(fontsize=8)
+    fig.tight_layout()
+    check.figure = out / "sec4_biased.png"
+    fig.savefig(check.figure, dpi=110)
+    plt.close(fig)
+    check.notes = ("the model's alpha at lambda = 3 is 0.1303 (N -> inf: the paper's implicit "
+                   "equation gives the same); the paper's 0.14 is its fit to the ring data. "
+                   "The paper's stationary equation under eq. (expo2) has a typo: the diagonal "
+                   "term is (2 - P0) m P_m, not P0 m P_m.")
+    return check

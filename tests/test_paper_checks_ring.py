@@ -1,0 +1,22 @@
+"""The quick sizes of the section II paper checks (Figs. 1, 2, 3, 4, 8) pass and draw
+their figures; the full sizes are run by hand: python -m paper_checks --full."""
+import pytest
+
+import paper_checks
+
+SECTION_II = ["fig01_kadanoff", "fig02_temperature_vs_r", "fig03_energy_balance",
+              "fig04_density_profiles", "fig08_velocity_pdf"]
+
+
+@pytest.mark.parametrize("name", SECTION_II)
+def test_quick_check_passes(name, tmp_path):
+    check = paper_checks.run(name, "quick", tmp_path)
+    assert check.rows, name
+    assert check.passed, check.table()
+    assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_registry_and_bad_size(tmp_path):
+    assert set(SECTION_II) <= set(paper_checks.names())
+    with pytest.raises(ValueError, match="size = 'medium'"):
+        paper_checks.run("fig01_kadanoff", "medium", tmp_path)
