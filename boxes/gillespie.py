@@ -241,3 +241,27 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     f_h, f_t, se_h, se_t = (np.pad(a, (0, N + 1 - width)) for a in (f_h, f_t, se_h, se_t))
     return GillespieResult(N, M, len(rows_h) * per, m, f_h, f_t, se_h, se_t, rows_h, rows_t,
                            np.array(trace), float(w.sum()), snaps)
+
+
+def agreement(result: GillespieResult, P, average: str = "hop", p: float = 0.001) -> dict:
+    """Compare a Gillespie f_M(m) with a law ``P`` bin by bin, within the statistical error.
+
+    Uses the bins whose every chunk average is > 0 (there the block standard error is
+    estimated from at least 16 blocks); each ``z_m = |f_m - P_m| / se_m`` is compared with
+    the two-sided Student-t quantile (15 degrees of freedom) at level ``p``, Bonferroni-
+    corrected over the bins. Returns ``{"max_z", "threshold", "bins", "passed"}``.
+    """
+    from scipy import stats
+
+    f, se = result.f(average)
+    rows = result.chunk_hop if average == "hop" else result.chunk_time
+    P = np.asarray(P, dtype=float)
+    width = rows.shape[1]
+    use = np.zeros(f.size, dtype=bool)
+    use[:width] = np.all(rows > 0, axis=0) & (se[:width] > 0)
+    if not use.any():
+        raise ValueError("no bin is visited in every chunk: run more hops")
+    z = np.abs(f[use] - P[use]) / se[use]
+    threshold = float(stats.t.ppf(1 - p / (2 * use.sum()), 15))
+    return {"max_z": float(z.max()), "threshold": threshold, "bins": int(use.sum()),
+            "passed": bool(z.max() < threshold)}

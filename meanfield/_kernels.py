@@ -39,7 +39,8 @@ def sorted_force(v, order, u_c, inner, outer, out):
     length K + 1). With prefix sums S_l of w^l over the sorted velocities w, each of the
     four groups of partners (below or above v_i, nearer or farther than u_c) contributes
     sum_k c_k sum_l binom(k, l) (+-w_i)^(k-l) (-+1)^l (S_l[b] - S_l[a]), and the group
-    boundaries move monotonically with i (two pointers): O(N K^2) after the sort.
+    boundaries move monotonically with i (two pointers): O(N K^2) after the sort. Ties
+    (u = 0, where g = 0) are taken out of the constant term c_0 (a sign(u) part of g).
     """
     n = v.size
     kk = inner.size
@@ -64,6 +65,8 @@ def sorted_force(v, order, u_c, inner, outer, out):
     mw = np.empty(kk)  # (-wi)^e
     lo = 0  # first j with w_i - w_j < u_c
     hi = 0  # first j with w_j - w_i >= u_c
+    tie_lo = 0  # first j with w_j == w_i
+    tie_hi = 0  # first j with w_j > w_i
     for i in range(n):
         wi = w[i]
         while w[lo] <= wi - u_c:
@@ -72,6 +75,12 @@ def sorted_force(v, order, u_c, inner, outer, out):
             hi = i + 1
         while hi < n and w[hi] - wi < u_c:
             hi += 1
+        while w[tie_lo] < wi:
+            tie_lo += 1
+        if tie_hi < i + 1:
+            tie_hi = i + 1
+        while tie_hi < n and w[tie_hi] == wi:
+            tie_hi += 1
         pw[0] = 1.0
         mw[0] = 1.0
         for e in range(1, kk):
@@ -99,6 +108,8 @@ def sorted_force(v, order, u_c, inner, outer, out):
                 above_near += ca * (s[hi, l] - s[i + 1, l])
                 above_far += ca * (s[n, l] - s[hi, l])
             total += -cout * below_far - cin * below_near + cin * above_near + cout * above_far
+        # tied partners have u = 0 and g(0) = 0, but the |u|^0 term counted them
+        total += inner[0] * ((i - tie_lo) - (tie_hi - 1 - i))
         out[order[i]] = total / n
 
 

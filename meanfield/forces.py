@@ -55,8 +55,8 @@ class Force:
     name : str
         Shown in errors and plots.
     lipschitz : float, optional
-        sup |g'(u)|, the stiffness that bounds the explicit force step; estimated from
-        the check points when not given.
+        sup |g'(u)| over all u where it is known (bounds the explicit force step); else
+        :meth:`stiffness` estimates it on the velocities' range.
     gamma : float, optional
         Set only for the linear force g = -gamma u (exact O(N) mean field).
     pieces : Pieces, optional
@@ -87,7 +87,7 @@ class Force:
         if bad.any():
             k = int(np.argmax(bad))
             raise ValueError(f"g = {name!r}: g({u[k]:g}) = {gp[k]!r}, g({-u[k]:g}) = {gm[k]!r}; "
-                             "g must be finite for every real u")
+                             "g must be finite (in double precision) for |u| <= 1e4")
         scale = np.maximum(np.abs(gp), np.abs(gm))
         asym = np.abs(gp + gm) > 1e-12 * scale + 1e-300
         if asym.any():
@@ -100,10 +100,18 @@ class Force:
             k = int(np.argmax(heat))
             raise ValueError(f"g = {name!r}: g({u[k]:g}) * {u[k]:g} = {gp[k] * u[k]:.6g} > 0; "
                              "g must be dissipative, g(u) u <= 0 (inelastic collisions)")
-        if lipschitz is None:
-            lipschitz = float(np.max(np.abs(np.diff(gp[1:402]) / np.diff(u[1:402]))))
-            lipschitz = max(lipschitz, float(np.abs(gp[1] / u[1])))
-        self.lipschitz = float(lipschitz)
+        self.lipschitz = None if lipschitz is None else float(lipschitz)
+
+    def stiffness(self, u_max: float) -> float:
+        """sup |g'(u)| for |u| <= u_max: the rate that bounds the explicit force step.
+
+        Exact where the force declares it (``lipschitz``), else from difference quotients on
+        4001 points of [0, u_max] (g is antisymmetric, so |u| >= 0 suffices).
+        """
+        if self.lipschitz is not None:
+            return self.lipschitz
+        u = np.linspace(0.0, u_max, 4001)
+        return float(np.max(np.abs(np.diff(self(u)) / np.diff(u))))
 
     def __call__(self, u):
         return np.asarray(self.g(np.asarray(u, dtype=float)), dtype=float) * np.ones(np.shape(u))
@@ -174,6 +182,8 @@ def two_regime(tau_c: float, beta_prime: float, u_c: float) -> Force:
 
 
 U = sympy.Symbol("u", real=True)
+#: highest power of |u| summed by sorted prefix sums (higher ones lose digits to cancellation)
+MAX_SORTED_DEGREE = 4
 
 
 def from_expression(expr) -> Force:
@@ -194,9 +204,16 @@ def from_expression(expr) -> Force:
     gamma = None
     if e.is_polynomial(U) and sympy.degree(e, U) <= 1 and e.subs(U, 0) == 0:
         gamma = -float(sympy.diff(e, U))
-    force = Force(lambda u: fn(u), f"{text}", gamma=gamma)
+    force = Force(lambda u: fn(u), f"{text}", gamma=gamma)  # checks antisymmetry, dissipation
     if gamma is not None:
         return linear(gamma)
+    # antisymmetric and a polynomial for u > 0: g = sign(u) poly(|u|), summed exactly by sorting
+    positive = sympy.Symbol("x", positive=True)
+    e_pos = sympy.expand(sympy.simplify(e.subs(U, positive)))
+    if e_pos.is_polynomial(positive) and sympy.degree(e_pos, positive) <= MAX_SORTED_DEGREE:
+        coeffs = sympy.Poly(e_pos, positive).all_coeffs()[::-1]
+        c = -np.array([float(k) for k in coeffs])
+        return Force(force.g, force.name, pieces=Pieces(math.inf, c, c))
     return force
 
 

@@ -41,6 +41,9 @@ from .forces import Force
 WEAK_ORDER = 2.0
 STRONG_ORDER = 1.0
 FORCE_METHODS = ("auto", "linear", "sorted", "fft")
+#: the explicit force step needs dt sup|g'| <= 1, sup over |u| <= STIFFNESS_RANGE sqrt(T_F)
+#: (relative velocities beyond 12 bath standard deviations do not occur in practice)
+STIFFNESS_RANGE = 12.0
 
 
 def force_method(force: Force, method: str = "auto") -> str:
@@ -118,8 +121,9 @@ class Stepper:
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
                 raise ValueError(f"{key} = {val!r}: must be a finite number > 0")
         self.method = force_method(force, method)
-        if self.method != "linear" and h * force.lipschitz > 1.0:
-            raise ValueError(f"dt = {h!r}: must be <= 1 / sup|g'| = {1.0 / force.lipschitz:.4g} "
+        rate = force.stiffness(STIFFNESS_RANGE * math.sqrt(T_F))
+        if self.method != "linear" and h * rate > 1.0:
+            raise ValueError(f"dt = {h!r}: must be <= 1 / sup|g'| = {1.0 / rate:.4g} "
                              f"for the explicit force step of g = {force.name}")
         self.force, self.h, self.tau, self.T_F, self.bins = force, h, tau, T_F, bins
         self.half = thermostats.coefficients("langevin", 0.5 * h, tau, T_F)[:2]

@@ -4,8 +4,6 @@ derivation of the law substituted back into the master equation."""
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats
-
 import boxes
 from boxes import symbolic
 
@@ -22,7 +20,9 @@ def three_methods(check, ax, rates, N, M, hops, seed, beta=None, form="biased", 
     keep = law.P >= 1e-12 * law.P.max()
     a_exact = boxes.fit(law.m[keep], law.P[keep], form).alpha
     P_master = boxes.master_stationary(rates, N, M, beta=beta)[0]
-    a_master = boxes.fit(law.m[keep], P_master[keep], form).alpha
+    # Newton leaves an absolute error ~1e-18: fit where that is below 1e-10 relative
+    kept = law.P >= 1e-8 * law.P.max()
+    a_master = boxes.fit(law.m[kept], P_master[kept], form).alpha
     sim = boxes.simulate(rates, N, M, hops, beta=beta, rng=np.random.default_rng(seed))
     g = boxes.fit(sim.m, sim.f_hop, form, stderr=sim.stderr_hop)
     ok = sim.stderr_hop > 0
@@ -60,11 +60,10 @@ def run(size, out):
     law_fin = boxes.finite_law("biased", 8, 4, average="hop")
     small = boxes.simulate("biased", 8, 4, 400_000 if size == "quick" else 40_000_000,
                            rng=np.random.default_rng(5))
-    ok = small.stderr_hop > 0
-    z = np.abs(small.f_hop[ok] - law_fin.P[ok]) / small.stderr_hop[ok]
-    zc = float(stats.t.ppf(1 - 0.001 / (2 * ok.sum()), 15))
-    check.rows.append(Row("Gillespie vs enumerated finite law, N=8, M=4: max |z|", float(z.max()),
-                          None, "0", bool(z.max() < zc), f"< {zc:.2f} (t_15, p=0.001 Bonferroni)"))
+    a = boxes.gillespie.agreement(small, law_fin.P, "hop")
+    check.rows.append(Row("Gillespie vs enumerated finite law, N=8, M=4: max |z|", a["max_z"], None,
+                          "0", a["passed"], f"< {a['threshold']:.2f} (t_15, p=0.001 Bonferroni over "
+                          f"{a['bins']} bins)"))
     d = symbolic.biased()
     for key, what in (("z_is_one", "fugacity z = 1"), ("A_is_paper", "A = lambda (e^alpha - 1)"),
                       ("implicit_is_paper", "implicit equation for alpha"),

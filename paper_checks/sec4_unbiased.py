@@ -3,8 +3,6 @@ c = ln(1 + 1/lambda), by the three methods on one figure, and the finite system'
 from __future__ import annotations
 
 import numpy as np
-from scipy import stats
-
 import boxes
 from boxes import symbolic
 
@@ -35,12 +33,10 @@ def run(size, out):
     # Gillespie at finite M against the finite system's exact law (product measure)
     for avg in ("hop", "time"):
         fin = boxes.product_law("unbiased", N, M, average=avg)
-        f, se = sim.f(avg)
-        ok = se > 0
-        z = np.abs(f[ok] - fin.P[ok]) / se[ok]
-        zc = float(stats.t.ppf(1 - 0.001 / (2 * ok.sum()), 15))
-        check.rows.append(Row(f"Gillespie vs finite law (per {avg}): max |z|", float(z.max()), None, "0",
-                              bool(z.max() < zc), f"< {zc:.2f} (t_15, p=0.001 Bonferroni)"))
+        a = boxes.gillespie.agreement(sim, fin.P, avg)
+        check.rows.append(Row(f"Gillespie vs finite law (per {avg}): max |z|", a["max_z"], None, "0",
+                              a["passed"], f"< {a['threshold']:.2f} (t_15, p=0.001 Bonferroni over "
+                              f"{a['bins']} bins)"))
     fin = boxes.product_law("unbiased", N, M)
     ax.semilogy(fin.m[fin.P > 1e-12], fin.P[fin.P > 1e-12], "g-.", lw=1, label=f"finite law, M={M}")
     d = symbolic.unbiased()

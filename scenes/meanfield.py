@@ -83,9 +83,11 @@ def check(p: dict) -> None:
         particles.force_method(force, p["force_method"])
     except ValueError as err:
         raise SceneError(f"params.force_method = {p['force_method']!r}: {err}") from None
-    if force.gamma is None and p["dt"] * force.lipschitz > 1.0:
+    rate = force.stiffness(particles.STIFFNESS_RANGE * math.sqrt(p["T_F"]))
+    if force.gamma is None and p["dt"] * rate > 1.0:
         raise SceneError(f"params.dt = {p['dt']!r}: must be <= 1 / sup|g'| = "
-                         f"{1.0 / force.lipschitz:.4g} for g = {force.name}")
+                         f"{1.0 / rate:.4g} for g = {force.name} (sup over |u| <= "
+                         f"{particles.STIFFNESS_RANGE:g} sqrt(T_F))")
 
 
 def _grid(p) -> fp.Grid:

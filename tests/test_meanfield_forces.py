@@ -42,6 +42,10 @@ def test_expressions():
     cubic = forces.from_expression(-sympy.Symbol("u") ** 3)
     assert cubic.gamma is None
     np.testing.assert_array_equal(cubic(np.array([1.0, -2.0])), [-1.0, 8.0])
+    # sign(u) poly(|u|): the sorted form, g = -sign(u) sum c_k |u|^k
+    np.testing.assert_array_equal(forces.from_expression("-u*Abs(u) - 3*u**3").pieces.outer, [0, 0, 1, 3])
+    assert forces.from_expression("-sign(u)*sqrt(Abs(u))").pieces is None
+    assert forces.from_expression("-u**3").stiffness(2.0) == pytest.approx(12.0, rel=1e-3)
     assert forces.make("linear", gamma=3.0).gamma == 3.0
     assert forces.make("two_regime", tau_c=0.5, beta_prime=0.0, u_c=1.0).lipschitz == 2.0
 

@@ -7,7 +7,8 @@ from hypothesis.extra.numpy import arrays
 
 from meanfield import forces, particles
 
-EXACT = [forces.linear(1.3), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.2, 1.0, 0.5)]
+EXACT = [forces.linear(1.3), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.2, 1.0, 0.5),
+         forces.from_expression("-u**3"), forces.from_expression("-u*Abs(u) - sign(u)/2")]
 
 
 @settings(max_examples=60, deadline=None)
@@ -16,7 +17,7 @@ EXACT = [forces.linear(1.3), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime
 def test_exact_methods_equal_the_direct_sum_to_round_off(v, k):
     f = EXACT[k]
     ref = particles.direct_force(v, f)
-    scale = f.lipschitz * (np.abs(v).max() + 1.0)
+    scale = abs(float(f(2 * np.abs(v).max() + 1.0)))  # the largest |g| among the pairs
     got = particles.mean_field_force(v, f)
     np.testing.assert_allclose(got, ref, rtol=0, atol=1e-12 * scale)
     # momentum: sum_i F_i = 0 (antisymmetry), to round-off
@@ -27,7 +28,7 @@ def test_sorted_is_exact_on_ties_free_data_with_many_window_crossings():
     v = np.random.default_rng(5).standard_normal(3000) * 0.4
     f = forces.two_regime(0.05, 0.0, 0.1)
     np.testing.assert_allclose(particles.mean_field_force(v, f, "sorted"), particles.direct_force(v, f),
-                               rtol=0, atol=1e-12 * f.lipschitz)
+                               rtol=0, atol=1e-12 * abs(float(f(10.0))))
 
 
 def test_fft_error_within_the_stated_bound_and_momentum_kept():
@@ -56,6 +57,8 @@ def test_method_choice_and_errors():
     assert particles.force_method(forces.linear(1.0)) == "linear"
     assert particles.force_method(forces.two_regime(1.0, 0.0, 1.0)) == "sorted"
     assert particles.force_method(forces.two_regime(1.0, 0.5, 1.0)) == "fft"
+    assert particles.force_method(forces.from_expression("-u**3")) == "sorted"
+    assert particles.force_method(forces.from_expression("-sign(u)*sqrt(Abs(u))")) == "fft"
     with pytest.raises(ValueError, match="method = 'sorted': g = .* not piecewise polynomial"):
         particles.force_method(forces.two_regime(1.0, 0.5, 1.0), "sorted")
     with pytest.raises(ValueError, match="method = 'linear'"):

@@ -65,7 +65,7 @@ def test_same_seed_same_result():
     ({"g": "two_regime", "tau_c": 0.01}, r"params.dt = 0.05: must be <= 1 / sup\|g'\| = 0.01"),
     ({"method": "exact"}, r"params.method = 'exact': must be one of 'particles'"),
     ({"beta_prime": 2.0}, r"params.beta_prime = 2.0: must be a number in \[0, 1\]"),
-    ({"force_method": "sorted", "g": "-u**3"}, r"params.force_method = 'sorted'"),
+    ({"force_method": "sorted", "g": "-sign(u)*sqrt(Abs(u))"}, r"params.force_method = 'sorted'"),
     ({"M": 3}, r"params.M: unknown key"),
 ])
 def test_bad_scenes_are_refused_before_work(change, words):

@@ -1,0 +1,81 @@
+"""Rate models: eq. (norm) checks, parsing, positivity, user-defined rates (boxes.rates)."""
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, strategies as st
+
+import boxes
+from boxes.rates import RateError, RateModel
+
+
+@pytest.mark.parametrize("name", ["unbiased", "biased", "power"])
+def test_builtin_models_satisfy_eq_norm(name):
+    model = boxes.make(name, beta=0.7).bind(300, 100)
+    assert model.w_out(0, 0.3, 1.0, 300, 100) == 0.0 and model.w_in(300, 0.3, 1.0, 300, 100) == 0.0
+
+
+def test_landing_normalisation_violation_is_named():
+    with pytest.raises(RateError, match=r"landing normalisation of eq\. \(norm\).*= 2 \(must be 1\)"):
+        boxes.make({"W_in": "2/M", "W_out": "m/N"}).bind(30, 10)
+
+
+@pytest.mark.parametrize("rates, words", [
+    ({"W_in": "1/M", "W_out": "m/N - 2/N"}, r"W_out\(1\) = .* must be > 0"),
+    ({"W_in": "1/M - m/N", "W_out": "m/N"}, r"W_in\(\d+\) = .* < 0"),
+    ({"W_in": "1/x", "W_out": "m/N"}, r"unknown symbol 'x'"),
+    ({"W_in": "1/M"}, r"exactly the keys W_in and W_out"),
+    ("nope", r"rates = 'nope'"),
+])
+def test_bad_rates_give_clear_errors(rates, words):
+    with pytest.raises(RateError, match=words):
+        boxes.make(rates).bind(30, 10)
+
+
+def test_power_needs_a_valid_beta():
+    with pytest.raises(RateError, match="beta"):
+        boxes.make("power")
+    with pytest.raises(RateError, match="beta = -1"):
+        boxes.power(-1.0)
+
+
+def test_sympy_string_equals_builtin_biased():
+    user = boxes.make({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m/N"})
+    ref = boxes.biased()
+    m = np.arange(31.0)
+    for P0 in (0.0, 0.4, 0.9):
+        assert np.array_equal(user.w_in(m, P0, 1.0, 30, 10), ref.w_in(m, P0, 1.0, 30, 10))
+        assert np.array_equal(user.w_out(m, P0, 1.0, 30, 10), ref.w_out(m, P0, 1.0, 30, 10))
+
+
+def test_python_functions_are_traced_to_sympy():
+    model = RateModel("f", lambda m, P0, N, M: (1 - P0) / M + P0 * 0 + 0 * m, lambda m, P0, N, M: m / N)
+    assert model.expr_in is not None and sp.simplify(model.expr_in - (1 - sp.Symbol("P0", real=True)) / sp.Symbol("M", real=True)) == 0
+    opaque = RateModel("g", lambda m, P0, N, M: np.where(m >= 0, 1.0, 0.0) / M, lambda m, P0, N, M: m / N)
+    assert opaque.expr_in is None  # numeric use only; derivatives by central differences
+    d = opaque.d_in(np.arange(5.0), 0.2, 1.0, 30, 10)[0]
+    assert np.allclose(d, 0.0)
+
+
+def test_derivatives_of_the_biased_rates():
+    model = boxes.biased()
+    dP0, dmu = model.d_in(np.arange(4.0), 0.3, 1.0, 30, 10)
+    assert np.allclose(dP0, [0.0, -1 / 30, -2 / 30, -3 / 30]) and np.all(dmu == 0)
+
+
+@given(beta=st.floats(0.0, 3.0), N=st.integers(2, 400), M=st.integers(2, 300))
+def test_power_model_normalised_and_positive(beta, N, M):
+    """Landing normalisation holds on every law of mean N/M, positivity everywhere."""
+    model = boxes.power(beta).bind(N, M)
+    m = np.arange(N + 1.0)
+    rng = np.random.default_rng(N * 1000 + M)
+    P = rng.random(N + 1)
+    P[-1] = 0.0
+    P /= P.sum()
+    P[1:] *= (N / M) / np.dot(m, P)
+    if P[1:].sum() >= 1:  # the mean cannot be reached with this P: skip scaling
+        return
+    P[0] = 1 - P[1:].sum()
+    mu = model.mu(P, M)
+    assert abs(M * np.dot(model.w_in(m, P[0], mu, N, M), P) - 1) < 1e-12
+    assert np.all(model.w_out(m[1:], P[0], mu, N, M) > 0)
+    assert np.all(model.w_in(m[:-1], P[0], mu, N, M) > 0)
