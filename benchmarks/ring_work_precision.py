@@ -60,7 +60,7 @@ def main(argv=None):
     ap = argparse.ArgumentParser()
     ap.add_argument("--quick", action="store_true")
     args = ap.parse_args(argv)
-    dts = [0.4, 0.2, 0.1, 0.05] if args.quick else [0.4, 0.2, 0.1, 0.05, 0.025]
+    dts = [0.8, 0.4, 0.2, 0.1] if args.quick else [0.8, 0.4, 0.2, 0.1, 0.05, 0.025]
     duration = 1000.0 if args.quick else 4000.0
     ref, t_ref = run(0.01, "strang", "exact", 2.5 * duration, seed=99)
     T_ref, e_ref = ref["T_g"]["value"], ref["T_g"]["stderr"]

@@ -70,14 +70,14 @@ def tc_fraction() -> Series:
 
 
 class VelocityPdf(Observer):
-    """Histogram of velocity components on [-vmax, vmax] (all components pooled).
+    """Histogram of velocity components (all components pooled) on [-vmax u, vmax u],
+    u the rms velocity component at the first sample (so the range follows the measured
+    temperature, not the bath's). Per-bin standard errors from ``n_blocks`` contiguous
+    blocks of samples."""
 
-    The per-bin standard error comes from ``n_blocks`` contiguous blocks of samples.
-    ``vmax`` is in units of ``sqrt(T_ref)``.
-    """
-
-    def __init__(self, bins: int, vmax: float, T_ref: float, n_blocks: int = 16):
-        self.edges = np.linspace(-vmax * math.sqrt(T_ref), vmax * math.sqrt(T_ref), bins + 1)
+    def __init__(self, bins: int, vmax: float, n_blocks: int = 16):
+        self.bins, self.vmax = bins, vmax
+        self.edges = None
         self.counts: list[np.ndarray] = []
         self.sum_v2 = 0.0
         self.n = 0
@@ -85,6 +85,9 @@ class VelocityPdf(Observer):
 
     def observe(self, sim, chunk):
         v = sim.v.reshape(-1)
+        if self.edges is None:
+            u = math.sqrt(float(v @ v) / v.size) or 1.0
+            self.edges = np.linspace(-self.vmax * u, self.vmax * u, self.bins + 1)
         self.counts.append(np.histogram(v, self.edges)[0])
         self.sum_v2 += float(v @ v)
         self.n += v.size

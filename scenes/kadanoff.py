@@ -9,9 +9,7 @@ from .scene import Model
 
 def _run(scene, progress):
     sim = Kadanoff(seed=scene.seed_sequence(), **scene.params)
-    p = scene.params
-    T_ref = max(p["T_wall"], p["T0"] if p["T0"] is not None else 0.0)
-    return particles.run(scene, progress, sim, T_ref)
+    return particles.run(scene, progress, sim)
 
 
 MODEL = Model(

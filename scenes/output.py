@@ -41,6 +41,13 @@ def plot_curve(name: str, obs: dict, path: Path, result: dict | None = None) -> 
         ax.set_xscale("log")
     if spec.get("logy"):
         ax.set_yscale("log")
+        # the measured columns set the range: a model curve (e.g. the Gaussian) would
+        # otherwise stretch it over decades where there is no data
+        measured = [np.asarray(obs[c], dtype=float).ravel() for c in (yerr or spec["y"])]
+        positive = np.concatenate(measured)
+        positive = positive[positive > 0]
+        if positive.size:
+            ax.set_ylim(positive.min() / 3, positive.max() * 3)
     ax.set_xlabel(spec.get("xlabel", spec["x"]))
     ax.set_ylabel(spec.get("ylabel", name))
     title = spec.get("title", name)

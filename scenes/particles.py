@@ -2,8 +2,6 @@
 time-series observables, and the run that builds only the observers a scene asks for."""
 from __future__ import annotations
 
-import math
-
 from langevin import observables as O
 from langevin.driver import simulate
 
@@ -26,7 +24,7 @@ OBSERVABLES = {
     "tc_fraction": {},
     "velocity_pdf": {"bins": Param(int, 101, low=3, doc="histogram bins"),
                      "vmax": Param(float, 6.0, low=0, low_open=True,
-                                   doc="histogram range +-vmax sqrt(T_ref), T_ref = max(T_F, T0)")},
+                                   doc="histogram range +-vmax u, u the rms velocity at the first sample")},
     "density_profile": {"bins": Param(int, 50, low=1, doc="bins along the system"),
                         "snapshots": Param(int, 4, low=1, doc="snapshots spread over the run")},
     "msd": {"particles": _PARTICLES,
@@ -52,7 +50,7 @@ def sample_every(scene, dt: float | None) -> float:
     return every
 
 
-def run(scene, progress, sim, T_ref: float, extra=None):
+def run(scene, progress, sim, extra=None):
     """Run ``sim`` for the scene's [time] table and return the observables asked for.
 
     ``extra(observe, sim, n_chunks) -> {name: Observer}`` adds model-specific observers
@@ -69,7 +67,7 @@ def run(scene, progress, sim, T_ref: float, extra=None):
     observers = {name: make() for name, make in series.items() if name in obs}
     if "velocity_pdf" in obs:
         o = obs["velocity_pdf"]
-        observers["velocity_pdf"] = O.VelocityPdf(o["bins"], o["vmax"], T_ref)
+        observers["velocity_pdf"] = O.VelocityPdf(o["bins"], o["vmax"])
     if "density_profile" in obs:
         o = obs["density_profile"]
         observers["density_profile"] = O.DensityProfile(sim.L, o["bins"], o["snapshots"], n_chunks)
@@ -102,10 +100,3 @@ def run(scene, progress, sim, T_ref: float, extra=None):
     return simulate(sim, observers.values(), burn_in=scene.time["burn_in"],
                     duration=scene.time["duration"], sample_every=every,
                     progress=progress, results=results)
-
-
-def T_reference(params) -> float:
-    """Scale of the velocity histograms: the larger of the bath and initial temperatures."""
-    T0 = params.get("T0")
-    T_F = params.get("T_F", 1.0)
-    return max(T_F, T0 if T0 is not None else T_F) if math.isfinite(T_F) else T0

@@ -10,7 +10,7 @@ from .scene import Model
 def _run(scene, progress):
     sim = Ring(seed=scene.seed_sequence(), **scene.params)
     scene.warnings.extend(sim.warnings)
-    return particles.run(scene, progress, sim, particles.T_reference(scene.params))
+    return particles.run(scene, progress, sim)
 
 
 MODEL = Model(
