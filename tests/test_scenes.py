@@ -160,3 +160,33 @@ def test_default_scene_is_valid_and_describe_lists_keys(capsys):
     assert main(["describe", "ring"]) == 0
     out = capsys.readouterr().out
     assert "kadanoff" in out and "tc" in out and "velocity_pdf" in out
+
+
+def test_progress_bar_draws_on_request_and_is_silent_otherwise(capsys):
+    bar = Progress(10.0, label="ring", enabled=True)
+    bar.update(5.0)
+    bar.close()
+    assert "ring [" in capsys.readouterr().err
+    quiet = Progress(10.0, label="ring", enabled=False)
+    quiet.update(5.0)
+    assert capsys.readouterr().err == ""
+
+
+def test_real_sigint_writes_the_work_done(tmp_path):
+    """A first Ctrl-C (SIGINT) ends a long `granular run` at the next chunk and writes the
+    result with status 'interrupted' and the samples taken so far."""
+    import signal
+    import time
+    path = tmp_path / "long.toml"
+    path.write_text(_toml(scene(time__duration=1e7, time__burn_in=0.0, time__sample_every=1.0,
+                                observe={"T_g": True})))
+    out = tmp_path / "out"
+    proc = subprocess.Popen([sys.executable, "-m", "scenes.cli", "run", str(path), "-o", str(out), "-q"],
+                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(8.0)
+    proc.send_signal(signal.SIGINT)
+    stdout, stderr = proc.communicate(timeout=120)
+    assert proc.returncode == 130, stderr
+    result = json.loads((out / "result.json").read_text())
+    assert result["status"] == "interrupted"
+    assert result["observables"]["T_g"]["samples"] > 10
