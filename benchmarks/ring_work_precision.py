@@ -23,6 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import scenes
+from scenes.output import pyplot, save
 
 HERE = Path(__file__).parent
 SCHEMES = {"strang + exact OU (this toolkit)": ("strang", "exact"),
@@ -86,9 +87,7 @@ def main(argv=None):
 
 
 def _plot(out, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for label, s in out["schemes"].items():
         rows = s["rows"]
@@ -106,9 +105,7 @@ def _plot(out, path):
         ax.set_xlabel("run time (s)")
         ax.legend(fontsize=7)
     fig.suptitle("Ring work-precision (N = 1000, tau = 1, r = 0.8); dotted: statistical noise", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
 
 
 if __name__ == "__main__":

@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .base import Chunk, ParticleModel
-from .stats import block_means, block_stderr, scalar
+from .stats import block_means, scalar
 
 
 class Observer:

@@ -11,6 +11,8 @@ import numpy as np
 
 import scenes
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 
 TITLE = "Fig. 1: E and W against N in the Du-Li-Kadanoff model (N/L = 100, r = 0.99)"
@@ -49,9 +51,7 @@ def run(size, out):
 
 
 def _plot(Ns, E, W, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 4))
     ax.errorbar(Ns, E[:, 0], E[:, 1], fmt="o-", ms=4, label="E (kinetic energy per particle)")
     ax.errorbar(Ns, W[:, 0], W[:, 1], fmt="s-", ms=4, label="W (dissipated power per particle)")
@@ -59,7 +59,4 @@ def _plot(Ns, E, W, path):
     ax.set_xlabel("N")
     ax.legend(fontsize=8)
     ax.set_title("Du-Li-Kadanoff, N/L = 100, r = 0.99", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)

@@ -3,6 +3,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 from ._ring import SIZES, TAUS, grid
 
@@ -30,9 +32,7 @@ def run(size, out):
 
 
 def _plot(g, rs, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
     for tau in TAUS:
         for ax, name in zip(axes, ("T_g", "W")):
@@ -46,7 +46,4 @@ def _plot(g, rs, path):
         ax.set_xlabel("r")
         ax.legend(fontsize=7)
     fig.suptitle("Fig. 2 (ring, N = 200, T_F = 1)", fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)

@@ -9,6 +9,8 @@ import math
 
 import numpy as np
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 from ._ring import DT, grid
 
@@ -38,9 +40,7 @@ def run(size, out):
 
 
 def _plot(points, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5, 4))
     for tau in sorted({p[0] for p in points}):
         sel = np.array([p[1:] for p in points if p[0] == tau])
@@ -52,7 +52,4 @@ def _plot(points, path):
     ax.set_xlabel("(T_F - T_g)/tau")
     ax.set_ylabel("W (collisions)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)

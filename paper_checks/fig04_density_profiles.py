@@ -11,6 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 from ._ring import ring
 
@@ -44,9 +46,7 @@ def run(size, out):
 
 
 def _plot(profiles, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, axes = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
     for ax, (name, (x, rho)) in zip(axes, profiles.items()):
         ax.step(x, rho * 4, where="mid")
@@ -54,7 +54,4 @@ def _plot(profiles, path):
         ax.set_ylabel("particles per bin")
         ax.set_title(f"{name}: tau = {CASES[name]['tau']}, r = {CASES[name]['r']}", fontsize=9)
     axes[1].set_xlabel("x")
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)

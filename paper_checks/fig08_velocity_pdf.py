@@ -14,6 +14,8 @@ import numpy as np
 from langevin import Ring
 from langevin.stats import block_means
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 
 TITLE = "Fig. 8: rescaled velocity pdf, Gaussian and non-Gaussian regimes (ring, N = 200)"
@@ -51,9 +53,7 @@ def run(size, out):
 
 
 def _plot(pdfs, path):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
     fig, ax = plt.subplots(figsize=(5.5, 4))
     edges = np.linspace(-6, 6, 61)
     c = 0.5 * (edges[1:] + edges[:-1])
@@ -65,7 +65,4 @@ def _plot(pdfs, path):
     ax.set_xlabel("v / sigma")
     ax.set_ylabel("P(v / sigma)")
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)

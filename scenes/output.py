@@ -15,11 +15,24 @@ from pathlib import Path
 import numpy as np
 
 
-def plot_curve(name: str, obs: dict, path: Path, result: dict | None = None) -> Path:
+def pyplot():
+    """matplotlib.pyplot on the file-only Agg backend (no display needed)."""
     import matplotlib
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
+    return plt
 
+
+def save(fig, path: Path) -> Path:
+    """Lay out, write as PNG and close a figure; returns the path."""
+    fig.tight_layout()
+    fig.savefig(path, dpi=110)
+    pyplot().close(fig)
+    return path
+
+
+def plot_curve(name: str, obs: dict, path: Path, result: dict | None = None) -> Path:
+    plt = pyplot()
     spec = obs["plot"]
     x = np.asarray(obs[spec["x"]], dtype=float)
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -57,7 +70,4 @@ def plot_curve(name: str, obs: dict, path: Path, result: dict | None = None) -> 
         title = f"{title}  ({result.get('model', '')}: {shown})"
     ax.set_title(title, fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
-    return path
+    return save(fig, path)
