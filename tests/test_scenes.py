@@ -190,3 +190,12 @@ def test_real_sigint_writes_the_work_done(tmp_path):
     result = json.loads((out / "result.json").read_text())
     assert result["status"] == "interrupted"
     assert result["observables"]["T_g"]["samples"] > 10
+
+
+def test_every_example_scene_is_valid():
+    from pathlib import Path
+    examples = sorted((Path(__file__).parent.parent / "examples").glob("*.toml"))
+    assert examples
+    for path in examples:
+        if "sweep" not in path.name:            # sweep files have their own format
+            scenes.load(path)
