@@ -25,7 +25,8 @@ def _run(args) -> int:
     except SceneError as err:
         print(f"granular: bad scene: {err}", file=sys.stderr)
         return 2
-    progress = Progress(1.0, label=scene.model, enabled=None if not args.quiet else False)
+    progress = Progress(1.0, label=scene.model,
+                        enabled=False if args.quiet else (True if args.progress else None))
     try:
         result = S.run(scene, progress)
     except Exception as err:  # the partial result is still written
@@ -79,6 +80,8 @@ def main(argv=None) -> int:
     p.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded Fig. 8 scene)")
     p.add_argument("-o", "--out", default="out", help="output folder (default: out)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--progress", action="store_true",
+                   help="draw the progress bar even when stderr is not a terminal (log files)")
     p.set_defaults(func=_run)
     p = sub.add_parser("describe", help="list models, or the keys of one model")
     p.add_argument("model", nargs="?")

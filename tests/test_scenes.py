@@ -181,9 +181,13 @@ def test_real_sigint_writes_the_work_done(tmp_path):
     path.write_text(_toml(scene(time__duration=1e7, time__burn_in=0.0, time__sample_every=1.0,
                                 observe={"T_g": True})))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "scenes.cli", "run", str(path), "-o", str(out), "-q"],
-                            stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
-    time.sleep(8.0)
+    proc = subprocess.Popen([sys.executable, "-m", "scenes.cli", "run", str(path), "-o", str(out),
+                             "--progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    seen = ""
+    while "%" not in seen:                  # the bar is drawn: the run loop is going
+        seen += proc.stderr.read(1)
+        assert proc.poll() is None, seen
+    time.sleep(2.0)
     proc.send_signal(signal.SIGINT)
     stdout, stderr = proc.communicate(timeout=120)
     assert proc.returncode == 130, stderr
