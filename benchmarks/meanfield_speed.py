@@ -3,8 +3,9 @@
     python3 benchmarks/meanfield_speed.py [--quick]
 
 1. Cost of one mean-field force evaluation F_i = (1/N) sum_j g(v_i - v_j) against N: the
-   exact O(N) linear sum, the exact sorted prefix sums (two-regime, beta' = 0), the FFT sum
-   (two-regime, beta' = 1/2, 4096 nodes) and the plain O(N^2) numpy sum of the same g.
+   exact O(N) linear sum, the exact sorted prefix sums (two-regime, beta' = 0), for
+   two-regime beta' = 1/2 the exact sorted sum (cubic + exponentials) and the FFT sum
+   (4096 nodes), and the plain O(N^2) numpy sum of the same g.
 2. Particles: run time against error in T_g for (N, dt); linear g against the exact
    T_F / (1 + gamma tau), two-regime g against the converged stationary law.
 3. PDE: run time against error for the grid size, stationary law and Fokker-Planck in time.
@@ -14,14 +15,16 @@ Times are medians of repeats (numba compiled beforehand), on one core.
 from __future__ import annotations
 
 import argparse
-import math
+import os
 import platform
 import time
 
 import numpy as np
 
 import scenes
-from meanfield import FokkerPlanck, Grid, forces, particles, solve
+from meanfield import forces, particles
+from meanfield.fokker_planck import FokkerPlanck, Grid
+from meanfield.stationary import solve
 
 
 def median_time(fn, repeats):
@@ -38,14 +41,16 @@ def force_cost(quick):
     print("\n## 1. One force evaluation (median seconds)\n")
     lin, sor, fft = forces.linear(2.0), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.1, 0.5, 0.3)
     rng = np.random.default_rng(0)
-    print("| N | linear O(N) | sorted O(N log N) | fft (4096 nodes) | numpy O(N^2) | numpy / sorted | numpy / fft |")
-    print("|---|---|---|---|---|---|---|")
+    print("| N | linear O(N) | sorted, beta'=0 | sorted, beta'=1/2 | fft, beta'=1/2 (4096 nodes) "
+          "| numpy O(N^2) | numpy / sorted beta'=0 | numpy / fft |")
+    print("|---|---|---|---|---|---|---|---|")
     sizes = [1000, 4000, 16000] + ([] if quick else [100000, 1000000])
     for n in sizes:
         v = rng.standard_normal(n)
         reps = 5 if n <= 100000 else 3
         t_lin = median_time(lambda: particles.mean_field_force(v, lin), reps)
         t_sor = median_time(lambda: particles.mean_field_force(v, sor), reps)
+        t_pow = median_time(lambda: particles.mean_field_force(v, fft, "sorted"), reps)
         t_fft = median_time(lambda: particles.mean_field_force(v, fft, "fft", 4096), reps)
         if n <= 16000:
             t_dir = median_time(lambda: particles.direct_force(v, sor), 3)
@@ -53,9 +58,11 @@ def force_cost(quick):
             t_dir = f"{t_dir:.3g}"
         else:
             t_dir, ratio = "-", "- | -"
-        print(f"| {n} | {t_lin:.3g} | {t_sor:.3g} | {t_fft:.3g} | {t_dir} | {ratio} |")
+        print(f"| {n} | {t_lin:.3g} | {t_sor:.3g} | {t_pow:.3g} | {t_fft:.3g} | {t_dir} | {ratio} |")
     v = rng.standard_normal(4000)
     ref = particles.direct_force(v, fft)
+    err = np.abs(particles.mean_field_force(v, fft, "sorted") - ref).max()
+    print(f"\nExact sorted sum for beta' = 1/2, N = 4000: max abs error {err:.1e} against the O(N^2) sum.")
     print("\nFFT error against the O(N^2) sum, N = 4000, two-regime beta' = 1/2:\n")
     print("| nodes | max abs error | max abs F |")
     print("|---|---|---|")
@@ -126,7 +133,8 @@ def main():
     parser.add_argument("--quick", action="store_true", help="smaller sizes")
     args = parser.parse_args()
     print(f"# meanfield benchmark\n\nmachine: {platform.processor() or platform.machine()}, "
-          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}")
+          f"{platform.python_implementation()} {platform.python_version()}, numpy {np.__version__}, "
+          f"load average {os.getloadavg()[0]:.1f} at the start")
     force_cost(args.quick)
     particle_precision(args.quick)
     million()

@@ -8,11 +8,11 @@ as particles (:mod:`meanfield.particles`), by its nonlinear Fokker-Planck equati
 """
 from .fokker_planck import FokkerPlanck, Grid, effective_force
 from .forces import Force, Pieces, from_expression, from_function, linear, make, two_regime
-from .particles import (STRONG_ORDER, WEAK_ORDER, Stepper, coarsen, direct_force,
-                        linear_stationary_variance, mean_field_force, simulate)
+from .particles import (STRONG_ORDER, WEAK_ORDER, Stepper, coarsen, direct_force, force_method,
+                        linear_stationary_variance, mean_field_force, power_split, simulate)
 from .stationary import NotConverged, Stationary, potential, solve, tail_fits
 
 __all__ = ["FokkerPlanck", "Force", "Grid", "NotConverged", "Pieces", "STRONG_ORDER", "Stationary",
-           "Stepper", "WEAK_ORDER", "coarsen", "direct_force", "effective_force", "from_expression",
-           "from_function", "linear", "linear_stationary_variance", "make", "mean_field_force",
-           "potential", "simulate", "solve", "tail_fits", "two_regime"]
+           "Stepper", "WEAK_ORDER", "coarsen", "direct_force", "effective_force", "force_method",
+           "from_expression", "from_function", "linear", "linear_stationary_variance", "make", "mean_field_force",
+           "potential", "power_split", "simulate", "solve", "tail_fits", "two_regime"]

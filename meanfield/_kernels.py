@@ -45,12 +45,17 @@ def sorted_force(v, order, u_c, inner, outer, out):
     n = v.size
     kk = inner.size
     w = np.empty(n)
+    sign_term = inner[0] != 0.0  # only a sign(u) part of g near u = 0 needs the ties
+    # sorted v, for the ties: they are judged on v itself, centring may merge distinct values
+    vs = np.empty(n if sign_term else 0)
     shift = 0.0
     for i in range(n):
         shift += v[i]
     shift /= n  # centring keeps the prefix sums small: less cancellation
     for i in range(n):
         w[i] = v[order[i]] - shift
+        if sign_term:
+            vs[i] = v[order[i]]
     s = np.zeros((n + 1, kk))  # s[m, l] = sum_{j < m} w_j^l
     for i in range(n):
         p = 1.0
@@ -75,12 +80,13 @@ def sorted_force(v, order, u_c, inner, outer, out):
             hi = i + 1
         while hi < n and w[hi] - wi < u_c:
             hi += 1
-        while w[tie_lo] < wi:
-            tie_lo += 1
-        if tie_hi < i + 1:
-            tie_hi = i + 1
-        while tie_hi < n and w[tie_hi] == wi:
-            tie_hi += 1
+        if sign_term:
+            while vs[tie_lo] < vs[i]:
+                tie_lo += 1
+            if tie_hi < i + 1:
+                tie_hi = i + 1
+            while tie_hi < n and vs[tie_hi] == vs[i]:
+                tie_hi += 1
         pw[0] = 1.0
         mw[0] = 1.0
         for e in range(1, kk):
@@ -108,8 +114,8 @@ def sorted_force(v, order, u_c, inner, outer, out):
                 above_near += ca * (s[hi, l] - s[i + 1, l])
                 above_far += ca * (s[n, l] - s[hi, l])
             total += -cout * below_far - cin * below_near + cin * above_near + cout * above_far
-        # tied partners have u = 0 and g(0) = 0, but the |u|^0 term counted them
-        total += inner[0] * ((i - tie_lo) - (tie_hi - 1 - i))
+        if sign_term:  # tied partners have u = 0 and g(0) = 0, but the |u|^0 term counted them
+            total += inner[0] * ((i - tie_lo) - (tie_hi - 1 - i))
         out[order[i]] = total / n
 
 
@@ -211,3 +217,41 @@ def implicit_fp_step(p, drift_faces, diff, delta, dt, out):
     out[m - 1] = dprime[m - 1]
     for i in range(m - 2, -1, -1):
         out[i] = dprime[i] - cprime[i] * out[i + 1]
+
+
+@njit(cache=True)
+def sorted_exponentials(v, order, u_c, s_nodes, c_nodes, out):
+    """out_i += (1/N) sum_k c_k (sum_{w_j <= w_i - u_c} e^{-s_k (w_i - w_j)}
+    - sum_{w_j >= w_i + u_c} e^{-s_k (w_j - w_i)}), w the sorted v.
+
+    The exponential part of a power law |u|^p split by :func:`meanfield.particles.power_split`.
+    Per node one forward and one backward pass with the running sums
+    E_m = sum_{j <= m} e^{-s (w_m - w_j)} = 1 + e^{-s (w_m - w_{m-1})} E_{m-1} (all exponents
+    <= 0: no overflow), and the far-partner boundary moving monotonically: O(N) per node.
+    """
+    n = v.size
+    w = np.empty(n)
+    for i in range(n):
+        w[i] = v[order[i]]
+    acc = np.zeros(n)
+    for k in range(s_nodes.size):
+        s = s_nodes[k]
+        c = c_nodes[k]
+        m = -1  # last j with w_i - w_j >= u_c
+        e = 0.0
+        for i in range(n):
+            while m + 1 < i and w[i] - w[m + 1] >= u_c:
+                e = 1.0 + (math.exp(-s * (w[m + 1] - w[m])) * e if m >= 0 else 0.0)
+                m += 1
+            if m >= 0:
+                acc[i] += c * math.exp(-s * (w[i] - w[m])) * e
+        m = n  # first j with w_j - w_i >= u_c
+        e = 0.0
+        for i in range(n - 1, -1, -1):
+            while m - 1 > i and w[m - 1] - w[i] >= u_c:
+                e = 1.0 + (math.exp(-s * (w[m] - w[m - 1])) * e if m < n else 0.0)
+                m -= 1
+            if m < n:
+                acc[i] -= c * math.exp(-s * (w[m] - w[i])) * e
+    for i in range(n):
+        out[order[i]] += acc[i] / n

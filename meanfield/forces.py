@@ -18,9 +18,10 @@ Shipped forces:
     a sympy expression in ``u`` or a Python callable, vectorised over numpy arrays.
 
 Where g is -sign(u) times a polynomial in |u| on [0, u_c) and on [u_c, inf) with integer
-powers (linear, and two-regime with beta' = 0 or 1), :attr:`Force.pieces` holds the
-coefficients, which lets :mod:`meanfield.particles` sum the mean-field force exactly by
-sorting and prefix sums.
+powers (linear, two-regime with beta' = 0 or 1, and any expression that is a polynomial of
+degree <= 4 for u > 0, such as -u**3, -u*Abs(u), -sign(u)), plus for the two-regime force
+a power |u|^beta' beyond u_c, :attr:`Force.pieces` holds the coefficients, which lets
+:mod:`meanfield.particles` sum the mean-field force exactly by sorting and prefix sums.
 """
 from __future__ import annotations
 
@@ -38,11 +39,15 @@ _CHECK_U = np.concatenate([[0.0], np.logspace(-6, 4, 401), np.linspace(0.0, 3.0,
 
 @dataclass(frozen=True)
 class Pieces:
-    """g(u) = -sign(u) sum_k c_k |u|^k with c = ``inner`` for |u| < u_c, ``outer`` beyond."""
+    """g(u) = -sign(u) sum_k c_k |u|^k with c = ``inner`` for |u| < u_c, and
+    g(u) = -sign(u) (sum_k c_k |u|^k + ``amplitude`` |u|^``power``) with c = ``outer`` beyond
+    (``power`` in (0, 1), a non-integer power law; ``amplitude`` 0 when there is none)."""
 
     u_c: float
     inner: np.ndarray
     outer: np.ndarray
+    power: float = 0.0
+    amplitude: float = 0.0
 
 
 class Force:
@@ -172,11 +177,13 @@ def two_regime(tau_c: float, beta_prime: float, u_c: float) -> Force:
         outer = amp * np.power(np.maximum(a, u_c) / u_c, beta_prime)
         return -np.sign(u) * np.where(a < u_c, a / tau_c, outer)
 
-    pieces = None
+    inner = np.array([0.0, 1.0 / tau_c])
     if beta_prime in (0.0, 1.0):
         outer = np.zeros(2)
         outer[int(beta_prime)] = amp / u_c ** beta_prime
-        pieces = Pieces(u_c, np.array([0.0, 1.0 / tau_c]), outer)
+        pieces = Pieces(u_c, inner, outer)
+    else:
+        pieces = Pieces(u_c, inner, np.zeros(1), beta_prime, amp / u_c ** beta_prime)
     return Force(g, f"two_regime(tau_c={tau_c:g}, beta_prime={beta_prime:g}, u_c={u_c:g})",
                  lipschitz=1.0 / tau_c, pieces=pieces)
 

@@ -6,14 +6,21 @@ The mean-field force F_i = (1/N) sum_j g(v_i - v_j) never costs O(N^2):
 
 ``"linear"``   g = -gamma u: F_i = -gamma (v_i - <v>), exact, O(N).
 ``"sorted"``   g = -sign(u) x (polynomial in |u| on [0, u_c) and on [u_c, inf), integer
-               powers: linear, two-regime with beta' = 0 or 1): one sort and prefix sums,
-               exact to round-off, O(N log N).
+               powers up to 4: linear, two-regime with beta' = 0 or 1, power laws such as
+               -u^3, -u|u|, -sign(u) given as expressions): one sort and prefix sums,
+               exact to round-off, O(N log N). A non-integer power |u|^beta' beyond u_c
+               (two-regime, 0 < beta' < 1) is split by :func:`power_split` into a cubic
+               (prefix sums again) and ~110 exponentials, each summed in O(N) by a running
+               sum over the sorted velocities: relative error < 1e-11, O(N log N + 110 N);
+               ``auto`` takes the faster ``fft`` for it.
 ``"fft"``      any g: cloud-in-cell deposit of the N velocities on ``bins`` nodes over
                [min v, max v], FFT convolution with g at the node lags, linear interpolation
                back. This is the bilinear interpolant of g(x - y) at (v_i, v_j), so for a
                twice-differentiable g the error is at most (Delta^2 / 4) sup|g''|,
-               Delta = (max v - min v) / (bins - 1); a kink of g (two-regime at u_c) adds
-               O(Delta^2) jump(g') max P. Momentum (sum F_i) is conserved to round-off.
+               Delta = (max v - min v) / (bins - 1); a kink of g (two-regime at |u| = u_c)
+               adds at most 2 Delta |jump g'| n_i / N, n_i the partners with
+               ||v_i - v_j| - u_c| < 2 Delta (about 8 Delta^2 |jump g'| max P for a smooth
+               law). Momentum (sum F_i) is conserved to round-off.
 
 Time stepping (Strang splitting, A = exact Ornstein-Uhlenbeck flow of the bath over h/2 by
 :func:`langevin.thermostats.apply`, B = the force flow over h)::
@@ -51,12 +58,15 @@ def force_method(force: Force, method: str = "auto") -> str:
     if method not in FORCE_METHODS:
         raise ValueError(f"method = {method!r}: must be one of {', '.join(FORCE_METHODS)}")
     if method == "auto":
-        return "linear" if force.gamma is not None else ("sorted" if force.pieces else "fft")
+        if force.gamma is not None:
+            return "linear"
+        # a non-integer power law costs ~100 exponential passes when sorted: the FFT is faster
+        return "sorted" if force.pieces is not None and force.pieces.amplitude == 0.0 else "fft"
     if method == "linear" and force.gamma is None:
         raise ValueError(f"method = 'linear': g = {force.name} is not linear")
     if method == "sorted" and force.pieces is None:
         raise ValueError(f"method = 'sorted': g = {force.name} is not piecewise polynomial "
-                         "with integer powers; use 'fft'")
+                         "(integer powers, or a two-regime power law); use 'fft'")
     return method
 
 
@@ -83,7 +93,19 @@ def mean_field_force(v: np.ndarray, force: Force, method: str = "auto", bins: in
         _kernels.linear_force(v, force.gamma, out)
     elif method == "sorted":
         p = force.pieces
-        _kernels.sorted_force(v, np.argsort(v), p.u_c, p.inner, p.outer, out)
+        order = np.argsort(v)
+        spread = float(v[order[-1]] - v[order[0]])
+        if p.amplitude == 0.0 or spread < p.u_c:
+            _kernels.sorted_force(v, order, p.u_c, p.inner, p.outer, out)
+        else:
+            poly, s_nodes, c_nodes = power_split(p.power, p.u_c, spread)
+            outer = np.zeros(max(p.outer.size, poly.size))
+            outer[:p.outer.size] += p.outer
+            outer[:poly.size] += p.amplitude * poly
+            inner = np.zeros(outer.size)
+            inner[:p.inner.size] = p.inner
+            _kernels.sorted_force(v, order, p.u_c, inner, outer, out)
+            _kernels.sorted_exponentials(v, order, p.u_c, s_nodes, p.amplitude * c_nodes, out)
     else:
         if bins < 2:
             raise ValueError(f"bins = {bins!r}: must be an integer >= 2")
@@ -93,6 +115,32 @@ def mean_field_force(v: np.ndarray, force: Force, method: str = "auto", bins: in
         _kernels.deposit(v, lo, delta, rho)
         _kernels.interpolate(v, lo, delta, force.convolve(rho, delta), out)
     return out
+
+
+def power_split(p: float, u_c: float, spread: float, delta: float = 1e-4, panels_per_unit: float = 0.5,
+                nodes: int = 12) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """x^p, 0 < p < 1, on u_c <= x <= spread as a cubic polynomial plus exponentials.
+
+    From x^p = (p / Gamma(1-p)) int (1 - exp(-e^t x)) e^{-p t} dt over the real line: for
+    t < t_1 = log(delta / spread) the series of 1 - exp(-y) to y^3 (omitted:
+    x^4 e^{(4-p) t_1} / (24 (4-p)), relative < 1e-13 for delta = 1e-4), for t >= t_1
+    e^{-p t_1}/p - int e^{-e^t x - p t} dt, the last by Gauss-Legendre panels (``nodes`` per
+    panel of width 2, error ~ 3.4^{-2 nodes}) up to T = log(40 / u_c), beyond which
+    exp(-e^t x) < e^{-40}. Returns ``(poly, s, c)`` with
+    x^p = sum_n poly[n] x^n - sum_k c_k exp(-s_k x): about 110 nodes for spread / u_c = 30.
+    """
+    t1 = math.log(delta / spread)
+    t_end = math.log(40.0 / u_c)
+    n_panels = max(1, math.ceil((t_end - t1) * panels_per_unit))
+    x, w = np.polynomial.legendre.leggauss(nodes)
+    edges = np.linspace(t1, t_end, n_panels + 1)
+    half = 0.5 * (edges[1] - edges[0])
+    t = (0.5 * (edges[1:] + edges[:-1])[:, None] + half * x[None, :]).ravel()
+    weights = (half * np.broadcast_to(w, (n_panels, nodes))).ravel()
+    scale = p / math.gamma(1.0 - p)
+    poly = scale * np.array([math.exp(-p * t1) / p, math.exp((1 - p) * t1) / (1 - p),
+                             -math.exp((2 - p) * t1) / (2 * (2 - p)), math.exp((3 - p) * t1) / (6 * (3 - p))])
+    return poly, np.exp(t), scale * weights * np.exp(-p * t)
 
 
 def direct_force(v: np.ndarray, force: Force, chunk: int = 512) -> np.ndarray:

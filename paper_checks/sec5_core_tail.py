@@ -22,7 +22,9 @@ import math
 import numpy as np
 
 import scenes
-from meanfield import Grid, forces, solve, tail_fits
+from meanfield import forces
+from meanfield.fokker_planck import Grid
+from meanfield.stationary import solve, tail_fits
 
 from . import Check, Row
 
@@ -51,9 +53,11 @@ def run(size: str, out) -> Check:
     cdf = np.concatenate([[0.0], np.cumsum(P) * d])
     q = float(np.sum(P * d * (1 - (np.interp(v + u_c, faces, cdf) - np.interp(v - u_c, faces, cdf)))))
     b_pred = T_F * tau_c / (tau * u_c)
-    n, dt, duration = (20000, 0.001, 0.5) if size == "quick" else (10 ** 6, 0.0005, 5.0)
+    # full size: the FFT sum (16384 nodes, relative error ~1e-7) is 10x faster than the exact one at N = 10^6
+    n, dt, duration, fm = (20000, 0.001, 0.5, "auto") if size == "quick" else (10 ** 6, 0.0005, 5.0, "fft")
     runs = [scenes.run({"model": "meanfield", "seed": 7,
-                        "params": {**p, "N": n, "dt": h, "method": "particles"},
+                        "params": {**p, "N": n, "dt": h, "method": "particles", "force_method": fm,
+                                   "force_bins": 16384},
                         "time": {"burn_in": 0.5, "duration": duration, "sample_every": 0.01},
                         "observe": {"T_g": True, "a2": True, "tails": True,
                                     "velocity_pdf": {"bins": 121, "v_max": 1.2}}})["observables"]

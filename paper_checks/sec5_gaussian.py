@@ -16,7 +16,9 @@ import math
 import numpy as np
 
 import scenes
-from meanfield import Grid, forces, solve, tail_fits
+from meanfield import forces
+from meanfield.fokker_planck import Grid
+from meanfield.stationary import solve, tail_fits
 
 from . import Check, Row
 
@@ -27,14 +29,16 @@ PARAMS = {"g": "two_regime", "tau": 0.1, "T_F": 1.0, "tau_c": 1.0, "beta_prime":
 
 def run(size: str, out) -> Check:
     p = PARAMS
-    n, duration = (20000, 4.0) if size == "quick" else (10 ** 6, 40.0)
+    # full size: the FFT sum (16384 nodes, relative error ~1e-7) is 10x faster than the exact one at N = 10^6
+    n, duration, fm = (20000, 4.0, "auto") if size == "quick" else (10 ** 6, 40.0, "fft")
     f = forces.two_regime(p["tau_c"], p["beta_prime"], p["u_c"])
     st = solve(Grid(8.0, 4096), f, p["tau"], p["T_F"])
     v, P = st.grid.v, st.P
     v_hi = float(np.max(np.abs(v[P > 1e-12 * P.max()])))
     fits = tail_fits(v, P, 2.0 * math.sqrt(st.T_g), v_hi)
     res = scenes.run({"model": "meanfield", "seed": 5,
-                      "params": {**p, "N": n, "dt": 0.01, "method": "particles"},
+                      "params": {**p, "N": n, "dt": 0.01, "method": "particles", "force_method": fm,
+                                 "force_bins": 16384},
                       "time": {"burn_in": 1.0, "duration": duration, "sample_every": 0.05},
                       "observe": {"T_g": True, "a2": True, "velocity_pdf": {"bins": 81}}})["observables"]
     ratio = p["tau"] / p["tau_c"]

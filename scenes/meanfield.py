@@ -5,6 +5,12 @@ velocities, eq. angelo1), ``fokker_planck`` (the nonlinear eq. angelo2 in time o
 grid) and ``stationary`` (the self-consistent law angelo5; takes no time, the [time] table
 is ignored). The time-dependent methods start from the bath's Gaussian (variance T_F), run
 ``burn_in``, then average their observables over ``duration`` every ``sample_every``.
+
+Observables: ``T_g`` = <v^2> and ``a2`` = <v^4>/(3 <v^2>^2) - 1 (block standard errors for
+particles, 0 for the deterministic methods); ``velocity_pdf`` (bin averages, with the Gaussian
+of the measured T_g and, for linear g, the exact N -> infinity law of variance
+T_F/(1 + gamma tau)); ``tails`` (fits of log P: Gaussian, exp(-|v|^{3/2}/b), exp(-|v|/b), free
+exponent); ``U`` and ``G`` (eq. angelo3) for the PDE methods only.
 """
 from __future__ import annotations
 
@@ -133,7 +139,10 @@ def _curves(grid, P, force, want):
 def _tails(v, pdf, err, t_g, v_lo):
     keep = pdf > 1e-12 * pdf.max() if err is None else pdf > 5 * err  # where P is resolved
     v_hi = float(np.max(np.abs(v[keep]))) if keep.any() else 0.0
-    return stationary.tail_fits(v, pdf, v_lo * math.sqrt(t_g), v_hi, err)
+    try:
+        return stationary.tail_fits(v, pdf, v_lo * math.sqrt(t_g), v_hi, err)
+    except ValueError as why:  # too few resolved bins beyond v_lo: report, do not fail the run
+        return {"best": None, "note": f"no tail fit: {why}"}
 
 
 def _run(scene, progress):

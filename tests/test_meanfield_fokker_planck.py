@@ -68,3 +68,25 @@ def test_bad_input():
         Grid(4.0, 4)
     with pytest.raises(ValueError, match="p: must be 64 non-negative"):
         FokkerPlanck(grid, forces.linear(1.0), 1.0, 1.0, 0.1).advance(-grid.gaussian(1.0), 1)
+
+
+def test_particles_follow_the_pde_in_time():
+    """Two-regime g (tau_c = 0.1, beta' = 0, u_c = 0.3), tau = T_F = 1, both from N(0, 4):
+    <v^2>(t) of N = 20000 particles (seed 8, dt = 0.005) at t = 0.1, 0.3, 1 against the PDE
+    (1024 cells, dt = 0.0005; its O(dt) error ~1e-4) within 4 standard errors of the particle
+    mean (std(v^2) / sqrt(N)) at each time."""
+    from meanfield import particles
+    f = forces.two_regime(0.1, 0.0, 0.3)
+    grid = Grid(12.0, 1024)
+    solver = FokkerPlanck(grid, f, 1.0, 1.0, 0.0005)
+    p = grid.gaussian(4.0)
+    rng = np.random.default_rng(8)
+    v = 2.0 * rng.standard_normal(20000)
+    stepper = particles.Stepper(f, 0.005, 1.0, 1.0)
+    t = 0.0
+    for t_next in (0.1, 0.3, 1.0):
+        stepper.advance(v, round((t_next - t) / 0.005), rng)
+        p = solver.advance(p, round((t_next - t) / 0.0005))
+        t = t_next
+        se = np.std(v ** 2) / math.sqrt(v.size)
+        assert abs(np.mean(v ** 2) - grid.moment(p, 2)) < 4 * se, (t, np.mean(v ** 2), grid.moment(p, 2), se)

@@ -1,5 +1,4 @@
 """Collision forces g(u): antisymmetry, dissipation, the two-regime shape, clear errors."""
-import math
 
 import numpy as np
 import pytest
@@ -32,7 +31,7 @@ def test_two_regime_shape_and_continuity():
     eps = 1e-12
     assert abs(f(u_c * (1 - eps)) - f(u_c * (1 + eps))) < 1e-9 * u_c / tau_c
     assert f.lipschitz == 1.0 / tau_c
-    assert f.pieces is None  # beta' = 1/2 has no integer-power form
+    assert f.pieces.power == beta and f.pieces.amplitude == (u_c / tau_c) / u_c ** beta
     assert forces.two_regime(tau_c, 0.0, u_c).pieces is not None
 
 

@@ -24,6 +24,26 @@ def test_exact_methods_equal_the_direct_sum_to_round_off(v, k):
     assert abs(got.sum()) <= 1e-12 * scale * v.size
 
 
+@settings(max_examples=30, deadline=None)
+@given(v=arrays(np.float64, st.integers(2, 300), elements=st.floats(-10, 10)),
+       beta=st.sampled_from([0.1, 0.5, 0.9]))
+def test_sorted_power_law_equals_the_direct_sum(v, beta):
+    """Non-integer beta': cubic + ~110 exponentials (particles.power_split), relative error
+    < 1e-13 (beta' = 0.1, 0.5) to 1e-11 (0.9) of the largest |g|; here 1e-10."""
+    f = forces.two_regime(0.1, beta, 0.3)
+    scale = abs(float(f(2 * np.abs(v).max() + 1.0)))
+    np.testing.assert_allclose(particles.mean_field_force(v, f, "sorted"), particles.direct_force(v, f),
+                               rtol=0, atol=1e-10 * scale)
+
+
+def test_power_split_reproduces_the_power_law():
+    x = np.linspace(0.3, 30.0, 2001)
+    for p in (0.1, 0.5, 0.9):
+        poly, s, c = particles.power_split(p, 0.3, 30.0)
+        approx = sum(poly[n] * x ** n for n in range(poly.size)) - np.exp(-np.outer(x, s)) @ c
+        assert np.abs(approx / x ** p - 1).max() < 1e-10
+
+
 def test_sorted_is_exact_on_ties_free_data_with_many_window_crossings():
     v = np.random.default_rng(5).standard_normal(3000) * 0.4
     f = forces.two_regime(0.05, 0.0, 0.1)
@@ -59,8 +79,9 @@ def test_method_choice_and_errors():
     assert particles.force_method(forces.two_regime(1.0, 0.5, 1.0)) == "fft"
     assert particles.force_method(forces.from_expression("-u**3")) == "sorted"
     assert particles.force_method(forces.from_expression("-sign(u)*sqrt(Abs(u))")) == "fft"
+    assert particles.force_method(forces.two_regime(1.0, 0.5, 1.0), "sorted") == "sorted"
     with pytest.raises(ValueError, match="method = 'sorted': g = .* not piecewise polynomial"):
-        particles.force_method(forces.two_regime(1.0, 0.5, 1.0), "sorted")
+        particles.force_method(forces.from_expression("-sign(u)*sqrt(Abs(u))"), "sorted")
     with pytest.raises(ValueError, match="method = 'linear'"):
         particles.force_method(forces.two_regime(1.0, 0.0, 1.0), "linear")
     with pytest.raises(ValueError, match="method = 'exact': must be one of"):
