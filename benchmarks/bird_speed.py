@@ -9,7 +9,9 @@ Prints markdown tables (medians of repeated timings, one core, numba):
    ``langevin.bird.step_reference`` (same algorithm, same draws);
 2. bytes per particle held by a Bird instance, and the peak RSS of a process holding a
    3D N = 1e6 system after 5 steps;
-3. seconds per sample of each spatial observable on uniform points against N.
+3. seconds per sample of each spatial observable on uniform points against N (1e3..1e5);
+4. stress: 1e7-step runs of N = 2 and 1e5-step runs of N = 1000, momentum drift;
+5. the error of T_g against its Boltzmann-limit value as dt -> 0, and the measured order.
 """
 from __future__ import annotations
 
@@ -29,6 +31,7 @@ sys.path.insert(0, __file__.rsplit("/benchmarks/", 1)[0])
 
 from langevin import spatial as S  # noqa: E402
 from langevin.bird import Bird, step_reference  # noqa: E402
+from langevin.stats import scalar  # noqa: E402
 
 RANGE = {1: 0.4, 2: 0.63, 3: 0.8}
 
@@ -103,7 +106,7 @@ def memory():
 
 
 def spatial_cost(quick):
-    Ns = [10 ** 3, 10 ** 4, 10 ** 5] + ([] if quick else [10 ** 6])
+    Ns = [10 ** 3, 10 ** 4, 10 ** 5]
     rng = np.random.default_rng(3)
     print("\n| observable (per sample) | d | " + " | ".join(f"N = {N:.0e}" for N in Ns) + " |")
     print("|---|---|" + "---|" * len(Ns))
@@ -115,9 +118,9 @@ def spatial_cost(quick):
             L = N ** (1 / d)
             x = rng.random((N, d)) * L
             v = rng.standard_normal((N, d))
-            R = S.log_grid(0.01, L / 4 if d == 1 else 10.0, 40)
+            R = S.log_grid(0.01, {1: L / 4, 2: 10.0, 3: 4.0}[d], 40)
             M = max(1, round(N / 2.5))
-            cases = {"correlation_integral (40 R, R_max = L/4 in 1D, 10 in 2D/3D)": lambda: S.correlation_integral(x, L, R),
+            cases = {"correlation_integral (40 R; R_max = L/4, 10, 4 in d = 1, 2, 3)": lambda: S.correlation_integral(x, L, R),
                      "entropy / density_pdf (box counts)": lambda: S.box_counts(x, L, M),
                      "box_temperature": lambda: S.box_temperature(x, v, L, M),
                      "velocity_pdf_at_density (R = 2)": lambda: S.neighbour_counts(x, L, 2.0),
@@ -128,15 +131,82 @@ def spatial_cost(quick):
             print(f"| {name} | {d} | " + " | ".join(f"{t * 1e3:.3g} ms" for t in ts) + " |")
 
 
+def stress():
+    """Long runs: N = 2 for 1e7 steps and N = 1000 in 2D for 1e5 steps, free cooling
+    (thermostat none: momentum is conserved) and kicks (centre of mass removed each step);
+    prints the drift of the total momentum (from its value after the first step) and the
+    energy bookkeeping error."""
+    print("\n| case | steps | collisions | max drift of total momentum | |E0 - E - dissipated| / E0 |")
+    print("|---|---|---|---|---|")
+    for N, d, steps, thermostat in ((2, 2, 10 ** 7, "none"), (2, 3, 10 ** 7, "kicks"),
+                                    (1000, 2, 10 ** 5, "none"), (1000, 2, 10 ** 5, "kicks")):
+        sim = Bird(d=d, N=N, L=N ** (1 / d), tau=1.0, T_F=1.0, r=0.9 if thermostat == "none" else 0.5,
+                   dt=0.01, tau_c=0.5, l=RANGE[d] if N > 2 else 10.0, kernel="paper",
+                   thermostat=thermostat, T0=1.0, seed=4)
+        if thermostat == "kicks":       # the first step removes the initial momentum
+            sim.advance(1)
+        p0 = sim.v.sum(axis=0).copy()
+        E0 = sim.kinetic_energy()
+        drift, coll, diss, inj = 0.0, 0, 0.0, 0.0
+        chunk = steps // 100
+        for _ in range(100):
+            c = sim.advance(chunk)
+            coll += c.collisions
+            diss += c.dissipated
+            inj += c.injected
+            drift = max(drift, float(np.abs(sim.v.sum(axis=0) - p0).max()))
+        book = abs(E0 + inj - sim.kinetic_energy() - diss) / E0
+        print(f"| N={N}, d={d}, {thermostat} | {steps:.0e} | {coll} | {drift:.2e} | {book:.1e} |", flush=True)
+
+
+def boltzmann_limit(N=2000, tau=1.0, tau_c=0.5, r=0.5, d=2, T_F=1.0):
+    """Error of T_g against the Boltzmann-limit value as dt -> 0, kernel ``maxwell`` with
+    l > L/2 (every particle a candidate: no space, P(candidate) = 1). Each particle starts
+    collisions at rate 1/tau_c and a collision loses (1 - r^2)(g.s)^2/4, <(g.s)^2> = 2 T for
+    uncorrelated partners, so dT/dt = 2 (T_F - T)/tau - (1 - r^2) T/(d tau_c) and
+    T* = T_F / (1 + tau (1 - r^2)/(2 d tau_c)). The bias of finite N is O(1/N)."""
+    T_star = T_F / (1 + tau * (1 - r * r) / (2 * d * tau_c))
+    print(f"\nBoltzmann limit: maxwell kernel, d={d}, N={N}, tau={tau}, tau_c={tau_c}, r={r}, "
+          f"l > L/2; T* = {T_star:.6f}\n")
+    print("| dt | T_g | stderr | T_g - T* | run time (s) |")
+    print("|---|---|---|---|---|")
+    dts, errs = [], []
+    for dt in (0.08, 0.04, 0.02, 0.01, 0.005):
+        sim = Bird(d=d, N=N, L=N ** (1 / d), tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c,
+                   l=10 * N ** (1 / d), kernel="maxwell", T0=T_star, seed=7)
+        t0 = time.perf_counter()
+        sim.advance(int(round(5.0 / dt)))
+        n = max(1, int(round(0.5 / dt)))
+        Tg = [2 * c.kinetic_integral / (N * d * c.time) for c in (sim.advance(n) for _ in range(400))]
+        wall = time.perf_counter() - t0
+        s = scalar(Tg)
+        dts.append(dt)
+        errs.append(s["value"] - T_star)
+        print(f"| {dt} | {s['value']:.5f} | {s['stderr']:.1e} | {s['value'] - T_star:+.5f} | {wall:.1f} |",
+              flush=True)
+    slope = np.polyfit(np.log(dts[:4]), np.log(np.abs(errs[:4])), 1)[0]
+    print(f"\nmeasured order in dt (fit of log |T_g - T*| on the four largest dt): {slope:.2f}")
+
+
 def main():
     parser = argparse.ArgumentParser()
-    parser.add_argument("--quick", action="store_true", help="N up to 1e5 only")
+    parser.add_argument("--quick", action="store_true", help="N up to 1e5 only (throughput)")
+    parser.add_argument("--stress", action="store_true", help="only the long stress runs")
+    parser.add_argument("--boltzmann", action="store_true", help="only the dt -> 0 error study")
     args = parser.parse_args()
+    if args.stress:
+        stress()
+        return
+    if args.boltzmann:
+        boltzmann_limit()
+        return
     print(f"machine: {platform.processor() or platform.machine()}, {platform.python_version()}, "
           f"numpy {np.__version__}; one thread; medians of 5 timings\n")
     throughput(args.quick)
     memory()
     spatial_cost(args.quick)
+    stress()
+    boltzmann_limit()
 
 
 if __name__ == "__main__":

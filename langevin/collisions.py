@@ -3,6 +3,13 @@
 1D (paper section II): v_i' = (1-r)/2 v_i + (1+r)/2 v_j, v_j' = (1+r)/2 v_i + (1-r)/2 v_j.
 Momentum is conserved, the relative velocity is reversed and scaled by r, and the kinetic
 energy lost is (1 - r^2)(v_i - v_j)^2 / 4.
+
+d dimensions (the Bird process, section III), on rows i, j of an (N, d) velocity array:
+:func:`collide_paper` (centre of mass kept, v_i' - v_j' = r |g| e, e uniform; loss
+(1 - r^2)|g|^2/4) and :func:`collide_along` (inelastic hard spheres and Maxwell molecules:
+the component of g along s reversed and scaled by r; loss (1 - r^2)(g.s)^2/4), with the
+directions :func:`random_direction` (uniform) and :func:`impact_direction` (hard-sphere
+contact, density proportional to g^.s).
 """
 from __future__ import annotations
 

@@ -256,6 +256,11 @@ def _block_of(k: int, n_chunks: int, n_blocks: int) -> int:
     return min(n_blocks - 1, k * n_blocks // max(n_chunks, 1))
 
 
+def _grow(a: np.ndarray, width: int) -> np.ndarray:
+    """``a`` (blocks, k) widened with zero columns to at least ``width``."""
+    return a if a.shape[1] >= width else np.pad(a, ((0, 0), (0, width - a.shape[1])))
+
+
 def _block_stderr(values: np.ndarray) -> np.ndarray:
     """Standard error of the mean of per-block estimates (rows)."""
     if values.shape[0] < 2:
@@ -320,12 +325,14 @@ class DensityPdf(Observer):
     def __init__(self, L, M, N, n_chunks, n_blocks: int = 16):
         self.L, self.M, self.N = L, M, N
         self.n_chunks, self.n_blocks = n_chunks, n_blocks
-        self.hist = np.zeros((n_blocks, N + 1))
+        self.hist = np.zeros((n_blocks, 1))   # [block, m], widened as larger m appear
         self.k = 0
 
     def observe(self, sim, chunk):
         b = _block_of(self.k, self.n_chunks, self.n_blocks)
-        self.hist[b] += np.bincount(box_counts(sim.x, self.L, self.M), minlength=self.N + 1)
+        c = np.bincount(box_counts(sim.x, self.L, self.M))
+        self.hist = _grow(self.hist, c.size)
+        self.hist[b, :c.size] += c
         self.k += 1
 
     def result(self):
@@ -335,7 +342,8 @@ class DensityPdf(Observer):
         top = int(np.nonzero(f)[0].max()) + 1 if f.any() else 1
         m = np.arange(top + 1)
         binomial, poisson = density_pdf_uniform(self.N, self.M, m)
-        return {"m": m, "f": f[:top + 1], "stderr": _block_stderr(per_block)[:top + 1],
+        f = np.append(f, 0.0)[:top + 1]
+        return {"m": m, "f": f, "stderr": np.append(_block_stderr(per_block), 0.0)[:top + 1],
                 "binomial": binomial, "poisson": poisson, "M": self.M,
                 "plot": {"x": "m", "y": ["f", "poisson"], "yerr": {"f": "stderr"},
                          "logy": True, "style": {"f": "o", "poisson": "--"},
@@ -345,18 +353,20 @@ class DensityPdf(Observer):
 class BoxTemperature(Observer):
     """T_M(m) averaged over boxes and samples (:func:`box_temperature`)."""
 
-    def __init__(self, L, M, N, n_chunks, n_blocks: int = 16):
+    def __init__(self, L, M, n_chunks, n_blocks: int = 16):
         self.L, self.M = L, M
         self.n_chunks, self.n_blocks = n_chunks, n_blocks
-        self.sumT = np.zeros((n_blocks, N + 1))
-        self.num = np.zeros((n_blocks, N + 1))
+        self.sumT = np.zeros((n_blocks, 1))   # [block, m], widened as larger m appear
+        self.num = np.zeros((n_blocks, 1))
         self.k = 0
 
     def observe(self, sim, chunk):
         b = _block_of(self.k, self.n_chunks, self.n_blocks)
         m, T = box_temperature(sim.x, sim.v, self.L, self.M)
-        self.sumT[b] += np.bincount(m, weights=T, minlength=self.sumT.shape[1])
-        self.num[b] += np.bincount(m, minlength=self.num.shape[1])
+        width = int(m.max()) + 1
+        self.sumT, self.num = _grow(self.sumT, width), _grow(self.num, width)
+        self.sumT[b, :width] += np.bincount(m, weights=T, minlength=width)
+        self.num[b, :width] += np.bincount(m, minlength=width)
         self.k += 1
 
     def result(self):
@@ -378,29 +388,39 @@ class BoxTemperature(Observer):
 
 
 class VelocityPdfAtDensity(Observer):
-    """Velocity pdf (components pooled) of particles with exactly m others within R."""
+    """Velocity pdf (components pooled) of particles with exactly m others within R, and
+    its flatness a2_1 = <v^4>/(3 <v^2>^2) - 1 per component (0 for a Gaussian). Histogram
+    range +-vmax u, u the rms velocity component of all particles at the first sample."""
 
-    def __init__(self, L, R, ms, bins, vmax, T_ref, n_chunks, n_blocks: int = 16):
+    def __init__(self, L, R, ms, bins, vmax, n_chunks, n_blocks: int = 16):
         self.L, self.R, self.ms = L, R, list(ms)
-        self.edges = np.linspace(-vmax * math.sqrt(T_ref), vmax * math.sqrt(T_ref), bins + 1)
+        self.bins, self.vmax = bins, vmax
+        self.edges = None
         self.n_chunks, self.n_blocks = n_chunks, n_blocks
         self.hist = np.zeros((len(self.ms), n_blocks, bins))
         self.n = np.zeros((len(self.ms), n_blocks))
         self.v2 = np.zeros(len(self.ms))
+        self.v4 = np.zeros(len(self.ms))
         self.k = 0
 
     def observe(self, sim, chunk):
         b = _block_of(self.k, self.n_chunks, self.n_blocks)
         counts = neighbour_counts(sim.x, self.L, self.R)
         v = as_points(sim.v)
+        if self.edges is None:
+            u = math.sqrt(float(np.mean(v * v))) or 1.0
+            self.edges = np.linspace(-self.vmax * u, self.vmax * u, self.bins + 1)
         for a, m in enumerate(self.ms):
             sel = v[counts == m].reshape(-1)
             self.hist[a, b] += np.histogram(sel, self.edges)[0]
             self.n[a, b] += sel.size
             self.v2[a] += float(sel @ sel)
+            self.v4[a] += float((sel * sel) @ (sel * sel))
         self.k += 1
 
     def result(self):
+        if self.edges is None:
+            return {}
         width = np.diff(self.edges)
         centres = 0.5 * (self.edges[1:] + self.edges[:-1])
         out = {"v": centres, "m": np.array(self.ms), "R": self.R}
@@ -416,6 +436,7 @@ class VelocityPdfAtDensity(Observer):
             out[f"gaussian_m{m}"] = np.exp(-centres ** 2 / (2 * T)) / math.sqrt(2 * math.pi * T) \
                 if n else np.full_like(centres, np.nan)
             out[f"T_m{m}"] = T
+            out[f"a2_m{m}"] = self.v4[a] / n / (3 * T * T) - 1 if n else float("nan")
             out[f"samples_m{m}"] = int(n)
             ys += [f"pdf_m{m}", f"gaussian_m{m}"]
         out["plot"] = {"x": "v", "y": ys, "yerr": {f"pdf_m{m}": f"stderr_m{m}" for m in self.ms},
@@ -505,18 +526,18 @@ def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
             (o["fit_min"] if o["fit_min"] is not None else R_min, o["fit_max"] if o["fit_max"] is not None else R_max)
         out["correlation_integral"] = CorrelationIntegral(L, log_grid(R_min, R_max, o["points"]), fit,
                                                           R_floor=getattr(sim, "l", 0.0))
-    for name, cls in (("density_pdf", DensityPdf), ("box_temperature", BoxTemperature)):
-        if name in observe:
-            M = observe[name]["M"] or _default_M(N)
-            out[name] = cls(L, M, N, n_chunks)
+    if "density_pdf" in observe:
+        out["density_pdf"] = DensityPdf(L, observe["density_pdf"]["M"] or _default_M(N), N, n_chunks)
+    if "box_temperature" in observe:
+        out["box_temperature"] = BoxTemperature(L, observe["box_temperature"]["M"] or _default_M(N),
+                                                n_chunks)
     if "entropy" in observe:
         out["entropy"] = Entropy(L, observe["entropy"]["M"] or _default_M(N), N)
     if "velocity_pdf_at_density" in observe:
         o = observe["velocity_pdf_at_density"]
         R = o["R"] if o["R"] is not None else 2.0 * spacing
-        T_ref = max(getattr(sim, "T_F", 1.0), getattr(sim, "T0", 1.0))
         out["velocity_pdf_at_density"] = VelocityPdfAtDensity(L, R, o["m"], o["bins"], o["vmax"],
-                                                              T_ref, n_chunks)
+                                                              n_chunks)
     if "snapshot" in observe:
         o = observe["snapshot"]
         out["snapshot"] = Snapshot(L, o["at"], n_chunks, o["bins"])

@@ -35,8 +35,9 @@ def correlation_check(name, title, d, N, tau_c, l, paper_d2, size, out, burn_in,
         tol = max(4 * se, 0.15 if regime == "clustered" else 0.05)
         check.rows.append(Row(f"d2 {regime} (tau={tau}, r={r})", ci["d2"], se, d2_paper,
                               abs(ci["d2"] - d2_paper) <= tol,
-                              f"+-{tol:.2g} (max of 4 se and the spread of fit ranges, "
-                              f"R in [{ci['fit_range'][0]:.2g}, {ci['fit_range'][1]:.2g}])"))
+                              f"+-{tol:.2g} (4 se, or the paper's unstated fit range: the local "
+                              f"slope varies by ~0.15 over a decade; fit R in "
+                              f"[{ci['fit_range'][0]:.2g}, {ci['fit_range'][1]:.2g}])"))
         ax.loglog(ci["R"], ci["C"], "o", ms=3, label=f"tau={tau}, r={r}: d2={ci['d2']:.2f}")
         ax.loglog(ci["R"], ci["fit"], "k-", lw=0.8)
     ax.axvline(l, ls=":", c="gray")

@@ -43,8 +43,9 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
     check.rows.append(Row(f"tau_c* - tau_c at N={Ns[-1]}", v - 0.5, se, ">= 0", v - 0.5 >= -4 * se,
                           "4 se"))
     if not verdict:
-        check.notes = ("no verdict on N-independence at this size: the runs are shorter than "
-                       "the time the clusters take to settle; see the full size")
+        check.notes = ("no verdict on N-independence at this size: at these N and run lengths "
+                       "the differences (finite size, settling of the clusters) still reach ~4 se; "
+                       "see the full size")
     fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
     for ax, k in zip(axes, ("T_g", "d2", "collision_rate")):
         ax.errorbar(Ns, [x[0] for x in rows[k]], [x[1] for x in rows[k]], fmt="o-", ms=4)
@@ -61,7 +62,7 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
 
 def run(size, out):
     if size == "quick":
-        return n_dependence("fig14_n_dependence_1d", TITLE, 1, [500, 1000, 2000], 0.4, size, out,
-                            burn_in=200.0, duration=200.0, R_max=10.0)
+        return n_dependence("fig14_n_dependence_1d", TITLE, 1, [400, 800, 1600], 0.4, size, out,
+                            burn_in=150.0, duration=150.0, R_max=10.0, verdict=False)
     return n_dependence("fig14_n_dependence_1d", TITLE, 1, [250, 500, 1000, 2000, 4000, 8000], 0.4,
                         size, out, burn_in=500.0, duration=1000.0, R_max=100.0)

@@ -73,8 +73,8 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
                           ">> 1 (clusters)", tail > 10 * ref, "> 10"))
     ax.semilogy(f["m"], np.where(f["f"] > 0, f["f"], np.nan), "s", ms=3, label=f"tau={tau}, r={r}")
     m = np.arange(1, f["m"].max() + 1)
-    sel = f["m"] >= 1
-    c = np.exp(np.mean(np.log(np.maximum(f["f"][sel], 1e-300)) + beta * np.log(f["m"][sel]) + alpha * f["m"][sel]))
+    sel = (f["m"] >= 1) & (f["f"] > 0)
+    c = np.exp(np.mean(np.log(f["f"][sel]) + beta * np.log(f["m"][sel]) + alpha * f["m"][sel]))
     ax.semilogy(m, c * m ** -beta * np.exp(-alpha * m), "k-", lw=0.8,
                 label=f"m^-{beta:.2f} exp(-{alpha:.3f} m)")
     if not verdict:

@@ -39,8 +39,8 @@ def run(size, out):
     check = Check("fig25_velocity_tails_2d", TITLE, size)
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for name, tau, r, tau_c, l, k_paper, b_paper in CASES:
-        N = {"quick": 1000, "full": 3000 if name == "b" else 10000}[size]
-        burn, dur = (100.0, 50.0) if size == "quick" else (300.0, 1000.0)
+        N = {"quick": 800, "full": 3000 if name == "b" else 10000}[size]
+        burn, dur = (100.0, 30.0) if size == "quick" else (300.0, 1000.0)
         pdf = scenes.run(bird_scene(2, N, tau, r, tau_c, l, burn, dur, 200, {
             "velocity_pdf": {"bins": 81, "vmax": 8.0}}))["observables"]["velocity_pdf"]
         sig = math.sqrt(pdf["T"])

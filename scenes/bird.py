@@ -30,7 +30,9 @@ PARAMS = {
     "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
 }
 
-OBSERVABLES = {**particles.OBSERVABLES, "tau_c_measured": {}, **SPATIAL_OBSERVABLES}
+# tc_fraction belongs to the ring's TC model, which the Bird process has no use for
+OBSERVABLES = {**{k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
+               "tau_c_measured": {}, **SPATIAL_OBSERVABLES}
 
 
 def _resolved(params: dict) -> dict:
@@ -60,7 +62,7 @@ def _extra(observe, sim, n_chunks):
 
 def _run(scene, progress):
     sim = Bird(seed=scene.seed_sequence(), **_resolved(scene.params))
-    return particles.run(scene, progress, sim, particles.T_reference(scene.params), extra=_extra)
+    return particles.run(scene, progress, sim, extra=_extra)
 
 
 MODEL = Model(

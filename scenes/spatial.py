@@ -24,7 +24,8 @@ SPATIAL_OBSERVABLES = {
                            "cost per sample grows as N R_max^d)"),
         "points": Param(int, 40, low=3, doc="grid points, evenly spaced in log R"),
         "fit_min": Param(float, None, low=0, low_open=True,
-                         doc="d2 fitted for R >= fit_min (default: detected range)"),
+                         doc="d2 fitted for R >= fit_min (default: detected, the straightest "
+                             "decade of the grid, above l for the bird model)"),
         "fit_max": Param(float, None, low=0, low_open=True,
                          doc="d2 fitted for R <= fit_max (default: detected range)"),
     },
@@ -35,7 +36,8 @@ SPATIAL_OBSERVABLES = {
         "R": Param(float, None, low=0, low_open=True, doc="radius (default 2 mean spacings)"),
         "m": Param(list, [1, 5], check=_counts, doc="neighbour counts m to condition on"),
         "bins": Param(int, 61, low=3, doc="histogram bins"),
-        "vmax": Param(float, 6.0, low=0, low_open=True, doc="range +-vmax sqrt(T_ref)"),
+        "vmax": Param(float, 6.0, low=0, low_open=True,
+                      doc="range +-vmax u, u the rms velocity component at the first sample"),
     },
     "snapshot": {
         "at": Param(float, 1.0, low=0, high=1, doc="when, as a fraction of the measured run"),

@@ -257,3 +257,19 @@ def test_scene_runs_and_is_reproducible():
     assert a["observables"] == b["observables"]
     assert set(a["observables"]) == {"T_g", "W", "tau_c_measured"}
     assert a["observables"]["tau_c_measured"]["value"] >= 0.5
+
+
+@pytest.mark.parametrize("d", (1, 2, 3))
+def test_hard_sphere_collision_frequency_is_boltzmann(d):
+    """r = 1, uniform positions, Maxwellian velocities at T (stationary): the DSMC rate
+    sigma_T |g| / V_cell per pair in a cell gives chi = (N - 1)/L^d sigma_T <|g|>, with
+    <|g|> = 2 sqrt(T) Gamma((d+1)/2)/Gamma(d/2) (g has variance 2T per component);
+    N = 400, T = 1, sigma = 0.5, 200 chunks of 10 steps, seed 11, 4 se."""
+    from langevin.bird import sigma_total
+
+    sim = make(kernel="hard_sphere", d=d, N=400, r=1.0, sigma=0.5, l=1.5)
+    chi = [2 * c.collisions / (sim.N * c.time) for c in (sim.advance(10) for _ in range(200))]
+    g_mean = 2.0 * math.gamma((d + 1) / 2) / math.gamma(d / 2)
+    expected = (sim.N - 1) / sim.L ** d * sigma_total(d, 0.5) * g_mean
+    s = scalar(chi)
+    assert abs(s["value"] - expected) < 4 * s["stderr"]

@@ -99,7 +99,7 @@ def test_density_pdf_and_box_temperature():
     rng = np.random.default_rng(9)
     N, L, M, n = 3000, 3000 ** 0.5, 1000, 200
     f_obs = S.DensityPdf(L, M, N, n)
-    t_obs = S.BoxTemperature(L, M, N, n)
+    t_obs = S.BoxTemperature(L, M, n)
     for _ in range(n):
         sim = SimpleNamespace(x=rng.random((N, 2)) * L, v=rng.standard_normal((N, 2)) * math.sqrt(2.0))
         f_obs.observe(sim, None)
@@ -128,7 +128,7 @@ def test_sonine_a2_of_maxwellian():
 def test_velocity_pdf_at_density_and_snapshot(tmp_path):
     rng = np.random.default_rng(3)
     N, L = 400, 20.0
-    obs = S.VelocityPdfAtDensity(L, 1.0, [0, 1, 2], 21, 5.0, 1.0, 10)
+    obs = S.VelocityPdfAtDensity(L, 1.0, [0, 1, 2], 21, 5.0, 10)
     snap = S.Snapshot(L, 1.0, 10, 20)
     for _ in range(10):
         sim = SimpleNamespace(x=rng.random((N, 2)) * L, v=rng.standard_normal((N, 2)), t=0.0)
