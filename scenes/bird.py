@@ -2,12 +2,10 @@
 from __future__ import annotations
 
 from langevin.bird import Bird, validate
-from langevin.spatial import make_spatial_observers, tau_c_measured
 from langevin.thermostats import THERMOSTATS
 
-from . import particles
+from . import particles, spatial
 from .scene import Model
-from .spatial import SPATIAL_OBSERVABLES
 from .spec import Param, SceneError
 
 PARAMS = {
@@ -32,7 +30,7 @@ PARAMS = {
 
 # tc_fraction belongs to the ring's TC model, which the Bird process has no use for
 OBSERVABLES = {**{k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
-               "tau_c_measured": {}, **SPATIAL_OBSERVABLES}
+               **spatial.SPATIAL_OBSERVABLES}
 
 
 def _resolved(params: dict) -> dict:
@@ -53,16 +51,9 @@ def check(params: dict) -> None:
                          "T0 must be > 0")
 
 
-def _extra(observe, sim, n_chunks):
-    out = make_spatial_observers(observe, sim, n_chunks)
-    if "tau_c_measured" in observe:
-        out["tau_c_measured"] = tau_c_measured(per_collision=1)
-    return out
-
-
 def _run(scene, progress):
     sim = Bird(seed=scene.seed_sequence(), **_resolved(scene.params))
-    return particles.run(scene, progress, sim, extra=_extra)
+    return particles.run(scene, progress, sim, extra=spatial.extra(per_collision=1))
 
 
 MODEL = Model(

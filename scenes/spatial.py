@@ -1,7 +1,9 @@
-"""Scene options of the spatial observables (:mod:`langevin.spatial`), shared by every
-particle model: ``observables.update(SPATIAL_OBSERVABLES)`` in an adapter, and
-``extra=langevin.spatial.make_spatial_observers`` in :func:`scenes.particles.run`."""
+"""The spatial observables (:mod:`langevin.spatial`) in scenes, shared by the ring and the
+Bird process: their options (``SPATIAL_OBSERVABLES``, with ``tau_c_measured``) and
+:func:`extra`, the observers to hand to :func:`scenes.particles.run`."""
 from __future__ import annotations
+
+from langevin.spatial import make_spatial_observers, tau_c_measured
 
 from .spec import Param
 
@@ -45,4 +47,18 @@ SPATIAL_OBSERVABLES = {
     },
     "a2": {},
     "a2_series": {},
+    "tau_c_measured": {},
 }
+
+
+def extra(per_collision: int):
+    """``extra(observe, sim, n_chunks)`` for :func:`scenes.particles.run`: the spatial
+    observers asked for, and ``tau_c_measured`` with a collision counted ``per_collision``
+    times (2: for both partners, tau_c* = 1/chi, the ring's mean free time; 1: for the
+    initiator only, the Bird process's analogue of the imposed tau_c, so tau_c* >= tau_c)."""
+    def observers(observe, sim, n_chunks):
+        out = make_spatial_observers(observe, sim, n_chunks)
+        if "tau_c_measured" in observe:
+            out["tau_c_measured"] = tau_c_measured(per_collision=per_collision)
+        return out
+    return observers
