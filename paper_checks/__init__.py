@@ -20,7 +20,8 @@ class Row:
 
     ``agrees`` is the check's verdict: the measurement lies within ``tolerance`` of the
     paper's number (``tolerance`` says how it was derived: k standard errors, or the
-    paper's own quoted precision), or ``None`` where the paper gives no number to meet.
+    paper's own quoted precision), or ``None`` where no verdict is given (no number in the
+    paper, or a size too small to decide); ``tolerance`` then says why.
     """
 
     quantity: str
@@ -53,7 +54,7 @@ class Check:
         lines = [f"{self.name}: {self.title}  [{self.size}]  {'PASS' if self.passed else 'FAIL'}"]
         for r in self.rows:
             err = f" ± {r.stderr:.3g}" if r.stderr is not None else ""
-            verdict = {True: "agrees", False: "DISAGREES", None: "(no number in paper)"}[r.agrees]
+            verdict = {True: "agrees", False: "DISAGREES", None: "not judged:"}[r.agrees]
             lines.append(f"  {r.quantity:<38} measured {r.measured:.4g}{err:<12} paper {r.paper!s:<12}"
                          f" {verdict} {r.tolerance}")
         if self.figure:

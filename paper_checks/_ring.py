@@ -1,10 +1,15 @@
-"""Runs of the ring shared by the section II checks (Figs. 2, 3, 4, 8)."""
+"""Runs of the ring shared by the section II checks (Figs. 2-10)."""
 from __future__ import annotations
 
+import math
 from functools import lru_cache
 
+import numpy as np
 
 import scenes
+
+# C(R) on the ring: from well below the mean spacing to a quarter of the ring
+CORRELATION = {"R_min": 0.01, "R_max": 50.0, "points": 30}
 
 # the paper's four bath times (Fig. 2) and the step each needs (dt << tau, dt << tau_c)
 TAUS = (0.01, 2.0, 100.0, 1000.0)
@@ -32,8 +37,84 @@ def grid(size: str):
     for k, tau in enumerate(TAUS):
         for j, r in enumerate(s["r"]):
             o = ring(s["N"], tau, r, DT[tau], s["burn_in"], s["duration"],
-                     {"T_g": True, "W": True, "injected_power": True}, seed=100 * k + j)
+                     {"T_g": True, "W": True, "injected_power": True,
+                      "correlation_integral": CORRELATION, "entropy": {"M": 80}}, seed=100 * k + j)
+            ci = o.pop("correlation_integral")
             out[tau, r] = {name: (o[name]["value"], o[name]["stderr"]) for name in o}
+            out[tau, r]["d2"] = d2_with_systematic(ci)
+            out[tau, r]["H_M_star"] = o["entropy"]["H_M_star"]
     return out
 
 
+def d2_with_systematic(ci):
+    """``(d2, stderr, systematic)``: the fitted slope, its block standard error, and the
+    systematic error of the fit range, half the difference of the slopes fitted on the
+    lower and upper halves (in log R) of the window."""
+    R, C = np.asarray(ci["R"]), np.asarray(ci["C"])
+    lo, hi = ci["fit_range"]
+    if not math.isfinite(ci["d2"]):
+        return float("nan"), float("nan"), float("nan")
+    mid = math.sqrt(lo * hi)
+    halves = []
+    for a, b in ((lo, mid), (mid, hi)):
+        sel = (R >= a * (1 - 1e-9)) & (R <= b * (1 + 1e-9)) & (C > 0)
+        halves.append(np.polyfit(np.log(R[sel]), np.log(C[sel]), 1)[0] if sel.sum() >= 2 else ci["d2"])
+    return ci["d2"], ci["d2_stderr"], abs(halves[0] - halves[1]) / 2
+
+
+def tolerance(err, sys):
+    """Four combined standard errors: statistical and fit-range systematic."""
+    return 4 * math.hypot(err, sys)
+
+
+
+
+def weighted_slope(x, y, e):
+    """Least-squares slope of y against x with standard errors e: ``(slope, stderr)``."""
+    w = 1.0 / np.asarray(e, dtype=float) ** 2
+    A = np.vstack([np.ones_like(x), x]).T
+    cov = np.linalg.inv(A.T @ (A * w[:, None]))
+    return float((cov @ (A.T @ (w * y)))[1]), float(math.sqrt(cov[1, 1]))
+
+
+def slope_with_systematic(x, y, e):
+    """``(slope, stderr, systematic)``: the weighted slope over all points, its standard
+    error, and half the difference of the slopes over the lower and upper halves."""
+    s, err = weighted_slope(x, y, e)
+    h = len(x) // 2
+    lo = weighted_slope(x[:h + 1], y[:h + 1], e[:h + 1])[0]
+    hi = weighted_slope(x[h:], y[h:], e[h:])[0]
+    return s, err, abs(lo - hi) / 2
+
+
+# the box statistics of Figs. 9 and 10: N = 300 rods, M = 100 boxes
+BOXES = {"homogeneous": dict(tau=0.01, r=0.99, dt=0.001), "clustered": dict(tau=100.0, r=0.7, dt=0.01)}
+
+
+@lru_cache(maxsize=None)
+def box_runs(size: str):
+    """f_M(m) and T_M(m) at N = 300, M = 100 in both regimes. The homogeneous regime barely
+    moves (D = 0.01), so it is sampled by independent replicas (initial positions are
+    uniform: its stationary law); the clustered one by one long run with block errors."""
+    obs = {"density_pdf": {"M": 100}, "box_temperature": {"M": 100}}
+    replicas = 12 if size == "quick" else 48
+    reps = [ring(300, dt=0.001, tau=0.01, r=0.99, burn_in=5.0, duration=5.0, observe=obs,
+                 seed=900 + k, sample_every=1.0) for k in range(replicas)]
+    out = {}
+    m = reps[0]["density_pdf"]["m"]
+    width = min(len(r["density_pdf"]["f"]) for r in reps)
+    f = np.array([r["density_pdf"]["f"][:width] for r in reps])
+    out["homogeneous"] = {"m": m[:width], "f": f.mean(axis=0),
+                          "f_err": f.std(axis=0, ddof=1) / math.sqrt(replicas),
+                          "binomial": reps[0]["density_pdf"]["binomial"][:width]}
+    Tw = min(len(r["box_temperature"]["T_unbiased"]) for r in reps)
+    T = np.array([r["box_temperature"]["T_unbiased"][1:Tw] for r in reps])   # m >= 2: m = 1 has none
+    out["homogeneous"].update(Tm=reps[0]["box_temperature"]["m"][1:Tw], T=T.mean(axis=0),
+                              T_err=T.std(axis=0, ddof=1) / math.sqrt(replicas))
+    duration = 2000.0 if size == "quick" else 40000.0
+    c = ring(300, dt=0.01, tau=100.0, r=0.7, burn_in=300.0, duration=duration, observe=obs, seed=950)
+    out["clustered"] = {"m": c["density_pdf"]["m"], "f": c["density_pdf"]["f"],
+                        "f_err": c["density_pdf"]["stderr"], "binomial": c["density_pdf"]["binomial"],
+                        "Tm": c["box_temperature"]["m"], "T": c["box_temperature"]["T_unbiased"],
+                        "T_paper": c["box_temperature"]["T"], "T_err": c["box_temperature"]["stderr"]}
+    return out

@@ -1,11 +1,12 @@
-"""The quick sizes of the section II paper checks (Figs. 1, 2, 3, 4, 8) pass and draw
-their figures; the full sizes are run by hand: python -m paper_checks --full."""
+"""The quick sizes of the ring and wall-model paper checks (Figs. 1-10) pass and draw their
+figures; the full sizes are run by hand: python -m paper_checks --full."""
 import pytest
 
 import paper_checks
 
 SECTION_II = ["fig01_kadanoff", "fig02_temperature_vs_r", "fig03_energy_balance",
-              "fig04_density_profiles", "fig08_velocity_pdf"]
+              "fig04_density_profiles", "fig05_correlation_1d", "fig06_d2_vs_r", "fig07_entropy",
+              "fig08_velocity_pdf", "fig09_density_pdf", "fig10_box_temperature"]
 
 
 @pytest.mark.parametrize("name", SECTION_II)

@@ -1,0 +1,69 @@
+"""Fig. 7: H_M/H_M* against r for tau = 0.01, 2, 100, 1000 (ring, N = 200, M = 80), with
+H_M = exp(<h_M>) and H_M* the same for independent uniform particles (paper: H_M* ~ 63).
+
+H_M* is computed exactly from the binomial box occupancies of N independent particles
+(64.16 for N = 200, M = 80; the Poisson approximation of eq. poissonh gives 64.00).
+
+At tau = 0.01 the positions barely move (D = T_F tau = 0.01: a rod needs ~300 time units to
+cross a box), so a run samples about one configuration and its time average scatters like
+h_M of a single configuration of independent particles: that standard deviation, measured
+here on 4000 uniform configurations (seed 0), is the tolerance's unit there.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from scenes.output import pyplot, save
+
+from . import Check, Row
+from ._ring import SIZES, TAUS, grid
+
+TITLE = "Fig. 7: entropy ratio H_M/H_M* against r, four tau (ring, N = 200, M = 80)"
+
+
+def run(size, out):
+    g = grid(size)
+    rs = SIZES[size]["r"]
+    check = Check("fig07_entropy", TITLE, size)
+    H_star = g[TAUS[0], rs[0]]["H_M_star"]
+    check.rows.append(Row("H_M* (N = 200, M = 80)", H_star, 0.0, "~63", abs(H_star - 63) < 1.5,
+                          "the paper's '~63' read as 63 +- 1.5 (exact: 64.16)"))
+    single = _single_configuration_sd(200, 80)
+    for r in rs:
+        h, e = g[0.01, r]["entropy"]
+        tol = 4 * math.hypot(e, single)
+        check.rows.append(Row(f"H_M/H_M*(tau=0.01, r={r})", h, e, 1.0, abs(h - 1) < tol,
+                              f"+-{tol:.2g}: 4 x (stderr (+) sd {single:.2g} of one configuration)"))
+    ordered = all(g[TAUS[k], r]["entropy"][0] > g[TAUS[k + 1], r]["entropy"][0]
+                  - 4 * np.hypot(g[TAUS[k], r]["entropy"][1], g[TAUS[k + 1], r]["entropy"][1])
+                  for k in range(3) for r in rs if r < 1)
+    check.rows.append(Row("H_M/H_M* decreasing in tau at each r < 1", float(ordered), None, "ordered",
+                          ordered, "each pair within 4 combined stderr"))
+    check.figure = _plot(g, rs, out / "fig07_entropy.png")
+    return check
+
+
+def _single_configuration_sd(N, M, samples=4000):
+    """Standard deviation of H_M/H_M* = exp(h_M - <h_M>) over independent uniform configurations."""
+    rng = np.random.default_rng(0)
+    h = np.empty(samples)
+    for k in range(samples):
+        p = np.bincount(rng.integers(0, M, N), minlength=M) / N
+        p = p[p > 0]
+        h[k] = -(p * np.log(p)).sum()
+    return float(np.std(np.exp(h - h.mean()), ddof=1))
+
+
+def _plot(g, rs, path):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5, 4))
+    for tau in TAUS:
+        y = np.array([g[tau, r]["entropy"] for r in rs])
+        ax.errorbar(rs, y[:, 0], y[:, 1], marker="o", ms=3, label=f"tau = {tau}")
+    ax.set_xlabel("r")
+    ax.set_ylabel("H_M / H_M*")
+    ax.legend(fontsize=7)
+    ax.set_title("Fig. 7 (ring, N = 200, M = 80)", fontsize=9)
+    return save(fig, path)

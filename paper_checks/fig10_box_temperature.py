@@ -1,0 +1,64 @@
+"""Fig. 10: the box temperature T_M(m) against the occupancy m (ring, N = 300, M = 100):
+constant in the homogeneous regime (tau = 0.01, r = 0.99), a power law m^-beta with
+beta = 0.5 in the clustered one (tau = 100, r = 0.7).
+
+The paper's estimator T_M(m) = (1/m) sum_j (v_j - <v>_m)^2 is biased by (m - 1)/m, which
+matters at small m: the homogeneous claim is tested on the unbiased variance (slope 0), beta
+on the paper's estimator (its fit), over 3 <= m <= 15, with tolerance 4 x (stderr (+)
+fit-range systematic). The unbiased beta is printed beside it, not judged.
+"""
+from __future__ import annotations
+
+import numpy as np
+
+from scenes.output import pyplot, save
+
+from . import Check, Row
+from ._ring import box_runs, slope_with_systematic, tolerance
+
+TITLE = "Fig. 10: box temperature T_M(m), homogeneous and clustered (ring, N = 300, M = 100)"
+
+
+def _beta(m, T, e, lo, hi):
+    sel = (m >= lo) & (m <= hi) & np.isfinite(T) & (T > 0) & (e > 0)
+    s, err, sys = slope_with_systematic(np.log(m[sel].astype(float)), np.log(T[sel]), e[sel] / T[sel])
+    return -s, err, sys
+
+
+def run(size, out):
+    b = box_runs(size)
+    check = Check("fig10_box_temperature", TITLE, size)
+    h = b["homogeneous"]
+    s, err, sys = _beta(h["Tm"], h["T"], h["T_err"], 2, 8)
+    tol = tolerance(err, sys)
+    check.rows.append(Row("slope of ln T_M(m), homogeneous (unbiased)", -s, err, 0.0, abs(s) < tol,
+                          f"+-{tol:.2g}: 4 x (replica stderr (+) systematic)"))
+    c = b["clustered"]
+    beta, err, sys = _beta(c["Tm"], c["T_paper"], c["T_err"], 3, 15)
+    tol = tolerance(err, sys)
+    check.rows.append(Row("beta, clustered (paper's estimator)", beta, err, 0.5, abs(beta - 0.5) < tol,
+                          f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"))
+    beta_u, err_u, _ = _beta(c["Tm"], c["T"], c["T_err"], 3, 15)
+    check.rows.append(Row("beta, clustered (unbiased variance)", beta_u, err_u, 0.5, None,
+                          "the paper uses the biased estimator"))
+    check.figure = _plot(b, beta, out / "fig10_box_temperature.png")
+    return check
+
+
+def _plot(b, beta, path):
+    plt = pyplot()
+    fig, ax = plt.subplots(figsize=(5.5, 4))
+    h, c = b["homogeneous"], b["clustered"]
+    ax.errorbar(h["Tm"], h["T"], h["T_err"], fmt="x", label="tau = 0.01, r = 0.99 (unbiased)")
+    ok = (c["Tm"] >= 2) & np.isfinite(c["T_paper"]) & (c["T_paper"] > 0)
+    ax.errorbar(c["Tm"][ok], c["T_paper"][ok], c["T_err"][ok], fmt="+", label="tau = 100, r = 0.7 (paper's T_M)")
+    m = c["Tm"][ok].astype(float)
+    k = (m >= 3) & (m <= 15)
+    ax.plot(m, np.exp(np.mean(np.log(c["T_paper"][ok][k]) + 0.5 * np.log(m[k]))) * m ** -0.5, "--",
+            label=f"m^-0.5 (paper); fit beta = {beta:.2f}")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel("m")
+    ax.set_ylabel("T_M(m)")
+    ax.legend(fontsize=7)
+    return save(fig, path)
