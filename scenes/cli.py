@@ -2,6 +2,9 @@
 
     granular run [SCENE.toml] -o DIR     run a scene (default: the embedded Fig. 8 scene)
     granular describe [MODEL]            list the models, or one model's keys and observables
+    granular sweep SWEEP.toml -o DIR     run a parameter sweep (process pool, or Dask)
+    granular sweep --status DIR          what is done, failed and left in a sweep folder
+    granular plot DIR                    each scalar observable of a sweep against its axes
 """
 from __future__ import annotations
 
@@ -73,6 +76,57 @@ def _describe(args) -> int:
     return 0
 
 
+def _sweep(args) -> int:
+    from pathlib import Path
+
+    from . import collect
+    from . import sweep as SW
+
+    try:
+        if args.status:
+            st = SW.status(args.status)
+            print(SW.describe_status(st))
+            return 0 if st["left"] == 0 else 1
+        if not args.sweep:
+            print("granular sweep: give a sweep file (or --status DIR)", file=sys.stderr)
+            return 2
+        sweep = SW.load(args.sweep)
+        out = args.out or Path(args.sweep).stem
+        summary = SW.run(sweep, out, workers=args.workers, scheduler=args.scheduler,
+                         dask=args.dask == "local", retry_failed=args.retry_failed,
+                         bar=False if args.quiet else None)
+    except SceneError as err:
+        print(f"granular: bad sweep: {err}", file=sys.stderr)
+        return 2
+    paths = collect.write(out)
+    print(f"{summary['points']} points: {summary['done']} done, {summary['failed']} failed, "
+          f"{summary['left']} left ({summary['ran']} run now"
+          + (f" on {summary['runner']})" if "runner" in summary else ")"))
+    print("results: " + ", ".join(str(p) for p in paths))
+    if summary["lost"]:
+        i, error = next(iter(summary["lost"].items()))
+        print(f"{len(summary['lost'])} points lost by the runner (left for a rerun); "
+              f"point {i}: {error}", file=sys.stderr)
+    if summary["interrupted"]:
+        print(f"interrupted: rerun the same command to run the {summary['left']} points left",
+              file=sys.stderr)
+        return 130
+    return 1 if summary["failed"] else 0
+
+
+def _plot(args) -> int:
+    from .plot import plot
+
+    try:
+        paths = plot(args.dir, x=args.x)
+    except SceneError as err:
+        print(f"granular: {err}", file=sys.stderr)
+        return 2
+    for path in paths:
+        print(path)
+    return 0
+
+
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="granular", description="Kinetic models of driven granular gases.")
     sub = parser.add_subparsers(dest="command", required=True)
@@ -88,6 +142,21 @@ def main(argv=None) -> int:
     p.set_defaults(func=_describe)
     p = sub.add_parser("default-scene", help="print the embedded default scene")
     p.set_defaults(func=lambda a: print(default_scene()) or 0)
+    p = sub.add_parser("sweep", help="run a parameter sweep, or report on one (--status)")
+    p.add_argument("sweep", nargs="?", help="sweep TOML file (see docs/sweeps.md)")
+    p.add_argument("-o", "--out", help="output folder (default: the sweep file's name)")
+    p.add_argument("--status", metavar="DIR", help="say what is done, failed and left in DIR")
+    p.add_argument("--workers", type=int, help="local worker processes (default: all cores)")
+    where = p.add_mutually_exclusive_group()
+    where.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler")
+    where.add_argument("--dask", choices=["local"], help="run on a dask.distributed LocalCluster")
+    p.add_argument("--retry-failed", action="store_true", help="run the failed points again")
+    p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.set_defaults(func=_sweep)
+    p = sub.add_parser("plot", help="plot the scalar observables of a sweep against its axes")
+    p.add_argument("dir", help="sweep output folder")
+    p.add_argument("--x", help="axis along the abscissa (default: the last one)")
+    p.set_defaults(func=_plot)
     args = parser.parse_args(argv)
     return args.func(args)
 
