@@ -1,12 +1,15 @@
 """Runs of the ring shared by the section II checks (Figs. 2-10)."""
 from __future__ import annotations
 
+import json
 import math
 from functools import lru_cache
+from pathlib import Path
 
 import numpy as np
 
 import scenes
+from scenes import sweep as SW
 
 # C(R) on the ring: from well below the mean spacing to a quarter of the ring
 CORRELATION = {"R_min": 0.01, "R_max": 50.0, "points": 30}
@@ -30,27 +33,41 @@ def ring(N, tau, r, dt, burn_in, duration, observe, seed=1, sample_every=None, t
 
 
 @lru_cache(maxsize=None)
-def grid(size: str):
-    """T_g, W and the injected power on the (tau, r) grid of Fig. 2 at ``size``."""
+def grid(size: str, out: str):
+    """T_g, W, injected power, d2 and H_M/H_M* on the (tau, r) grid of Figs. 2, 3, 6, 7,
+    run as a sweep (scenes.sweep: a process pool, each point written as it finishes, so an
+    interrupted full-size run goes on where it stopped) in ``out/sweeps/ring_grid_SIZE``."""
     s = SIZES[size]
-    out = {}
-    for k, tau in enumerate(TAUS):
-        for j, r in enumerate(s["r"]):
-            o = ring(s["N"], tau, r, DT[tau], s["burn_in"], s["duration"],
-                     {"T_g": True, "W": True, "injected_power": True,
-                      "correlation_integral": CORRELATION, "entropy": {"M": 80}}, seed=100 * k + j)
-            ci = o.pop("correlation_integral")
-            out[tau, r] = {name: (o[name]["value"], o[name]["stderr"]) for name in o}
-            out[tau, r]["d2"] = d2_with_systematic(ci)
-            out[tau, r]["H_M_star"] = o["entropy"]["H_M_star"]
-    return out
+    spec = {"seed": 7,
+            "scene": {"model": "ring",
+                      "params": {"N": s["N"], "L": float(s["N"]), "T_F": 1.0, "dt": 0.01, "tc": 1e-5},
+                      "time": {"burn_in": s["burn_in"], "duration": s["duration"],
+                               "sample_every": s["duration"] / 2000},
+                      "observe": {"T_g": True, "W": True, "injected_power": True,
+                                  "correlation_integral": CORRELATION, "entropy": {"M": 80}}},
+            "axes": {"tau": {"values": list(TAUS), "dt": [DT[t] for t in TAUS]}, "r": list(s["r"])}}
+    sweep = SW.load(spec)
+    folder = Path(out) / "sweeps" / f"ring_grid_{size}"
+    state = SW.run(sweep, folder, bar=False)
+    if state["failed"] or state["left"]:
+        raise RuntimeError(f"sweep {folder}: {state['failed']} points failed, {state['left']} left "
+                           f"(granular sweep --status {folder})")
+    table = {}
+    for i in range(len(sweep)):
+        c = sweep.coords(i)
+        o = json.loads((SW.point_dir(folder, i) / "result.json").read_text())["observables"]
+        row = {name: (o[name]["value"], o[name]["stderr"]) for name in ("T_g", "W", "injected_power", "entropy")}
+        row["d2"] = d2_with_systematic(o["correlation_integral"])
+        row["H_M_star"] = o["entropy"]["H_M_star"]
+        table[c["tau"], c["r"]] = row
+    return table
 
 
 def d2_with_systematic(ci):
     """``(d2, stderr, systematic)``: the fitted slope, its block standard error, and the
     systematic error of the fit range, half the difference of the slopes fitted on the
     lower and upper halves (in log R) of the window."""
-    R, C = np.asarray(ci["R"]), np.asarray(ci["C"])
+    R, C = np.asarray(ci["R"], dtype=float), np.asarray(ci["C"], dtype=float)
     lo, hi = ci["fit_range"]
     if not math.isfinite(ci["d2"]):
         return float("nan"), float("nan"), float("nan")

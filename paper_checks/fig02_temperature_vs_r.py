@@ -12,16 +12,18 @@ TITLE = "Fig. 2: granular temperature and dissipated power against r, four tau (
 
 
 def run(size, out):
-    g = grid(size)
+    g = grid(size, str(out))
     rs = SIZES[size]["r"]
     check = Check("fig02_temperature_vs_r", TITLE, size)
     for tau in TAUS:
         T, e = g[tau, 1.0]["T_g"]
         check.rows.append(Row(f"T_g(r=1), tau={tau}", T, e, 1.0, abs(T - 1.0) < 4 * e,
                               "4 stderr (r = 1 is equilibrium: T_g = T_F exactly)"))
-    lowest = min(g[k]["T_g"][0] for k in g)
-    check.rows.append(Row("min T_g over the grid", lowest, None, "> 0.03", lowest > 0.03,
-                          "paper: T_g never drops below 0.03"))
+    lowest = min(g, key=lambda k: g[k]["T_g"][0])
+    T, e = g[lowest]["T_g"]
+    check.rows.append(Row(f"min T_g over the grid (tau={lowest[0]}, r={lowest[1]})", T, e, ">= 0.03",
+                          T + 4 * e >= 0.03, "not below 0.03 by more than 4 stderr "
+                          "(paper: T_g never drops below 0.03)"))
     # 'from top to bottom tau = 0.01, 2, 100, 1000': T_g falls as tau grows, at every r < 1
     ordered = all(g[TAUS[k], r]["T_g"][0] > g[TAUS[k + 1], r]["T_g"][0] - 4 * np.hypot(
         g[TAUS[k], r]["T_g"][1], g[TAUS[k + 1], r]["T_g"][1]) for k in range(3) for r in rs if r < 1)

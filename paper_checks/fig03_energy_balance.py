@@ -18,7 +18,7 @@ TITLE = "Fig. 3: dissipated power W against (T_F - T_g)/tau (ring, N = 200)"
 
 
 def run(size, out):
-    g = grid(size)
+    g = grid(size, str(out))
     check = Check("fig03_energy_balance", TITLE, size)
     worst_identity, worst_balance = 0.0, 0.0
     points = []

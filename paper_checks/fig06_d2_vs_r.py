@@ -19,7 +19,7 @@ TITLE = "Fig. 6: correlation dimension d2 against r, four tau (ring, N = 200)"
 
 
 def run(size, out):
-    g = grid(size)
+    g = grid(size, str(out))
     rs = SIZES[size]["r"]
     check = Check("fig06_d2_vs_r", TITLE, size)
     for r in rs:

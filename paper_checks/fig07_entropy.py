@@ -24,7 +24,7 @@ TITLE = "Fig. 7: entropy ratio H_M/H_M* against r, four tau (ring, N = 200, M = 
 
 
 def run(size, out):
-    g = grid(size)
+    g = grid(size, str(out))
     rs = SIZES[size]["r"]
     check = Check("fig07_entropy", TITLE, size)
     H_star = g[TAUS[0], rs[0]]["H_M_star"]
