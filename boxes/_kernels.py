@@ -23,8 +23,7 @@ from numba import njit
 
 @njit(cache=True)
 def build_tree(c, o, iw, tree, cap):
-    """Fill the Fenwick tree (rows 1..cap) from the counts ``c``; O(cap)."""
-    tree[:] = 0.0
+    """Fill the Fenwick tree (rows 1..cap, which must be zero) from the counts ``c``; O(cap)."""
     n = min(c.size - 1, cap)
     for k in range(1, n + 1):
         tree[k, 0] += c[k] * o[k]
@@ -47,6 +46,34 @@ def _find(tree, cap, col, u):
             u -= tree[nxt, col]
         step >>= 1
     return pos + 1
+
+
+@njit(cache=True)
+def _move(tree, cap, a, da0, da1, b, db0, db1):
+    """Add (da0, da1) at index a and (db0, db1) at index b (0 = no index), walking the
+    two Fenwick update paths until they meet and the rest once with the summed change."""
+    i, j = a, b
+    if i == 0:
+        i = j
+        da0, da1, db0, db1 = db0, db1, 0.0, 0.0
+    elif j == 0:
+        j = i
+        db0 = db1 = 0.0
+    while i != j:
+        if i < j:
+            tree[i, 0] += da0
+            tree[i, 1] += da1
+            i += i & -i
+        else:
+            tree[j, 0] += db0
+            tree[j, 1] += db1
+            j += j & -j
+    d0 = da0 + db0
+    d1 = da1 + db1
+    while i <= cap:
+        tree[i, 0] += d0
+        tree[i, 1] += d1
+        i += i & -i
 
 
 @njit(cache=True)
@@ -103,6 +130,10 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
             break
         H += 1.0
         T += 1.0 / lam
+        if l == k - 1:  # a k-box became a (k-1)-box and a (k-1)-box a k-box: c unchanged
+            continue
+        # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
+        # union of the two Fenwick update paths
         for j in range(4):
             if j == 0:
                 cls, d = k, -1
@@ -120,19 +151,17 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
             if cls > kmax:
                 kmax = cls
             if cls >= 1:
-                while cls > cap:  # grow the tree: nodes above the old cap are still zero
-                    tree[2 * cap, 0] = tree[cap, 0]
-                    tree[2 * cap, 1] = tree[cap, 1]
-                    cap *= 2
-                d0 = d * o[cls]
-                d1 = d * iw[cls]
                 S_oi += d * o[cls] * iw[cls]
                 S_mu += d * kb[cls]
-                i = cls
-                while i <= cap:
-                    tree[i, 0] += d0
-                    tree[i, 1] += d1
-                    i += i & -i
+        while kmax > cap:  # grow the tree: nodes above the old cap are still zero
+            tree[2 * cap, 0] = tree[cap, 0]
+            tree[2 * cap, 1] = tree[cap, 1]
+            cap *= 2
+        _move(tree, cap, k, -o[k], -iw[k], k - 1, o[k - 1], iw[k - 1])
+        if l >= 1:
+            _move(tree, cap, l, -o[l], -iw[l], l + 1, o[l + 1], iw[l + 1])
+        else:
+            _move(tree, cap, 1, o[1], iw[1], 1, 0.0, 0.0)
     clock[0] = H
     clock[1] = T
     clock[2] = S_oi

@@ -3,7 +3,8 @@
 Grouping R small boxes into one big box, with independent small boxes, gives the R-fold
 convolution ``P*_m = sum_{m_1 + ... + m_R = m} prod_i P_{m_i}``. The geometric law of the
 unbiased model coarse-grains to the negative binomial ``C(m+R-1, m) A^R e^{-c m}``, which
-tends to Poisson(lambda*) as R -> infinity at fixed lambda* = R lambda.
+tends to Poisson(lambda*) as R -> infinity at fixed lambda* = R lambda, i.e.
+``e^{-lambda*} lambda*^m / m!`` (the paper's eq. (gauss) writes e^{-m}: a typo).
 """
 from __future__ import annotations
 

@@ -53,7 +53,7 @@ def log_weights(rates: RateModel, N: int, M: int, P0: float, mu: float,
     return np.concatenate(([0.0], np.cumsum(step)))
 
 
-def _tilt(logf: np.ndarray, lam: float) -> float:
+def _tilt(logf: np.ndarray, lam: float, s0: float = 0.0) -> float:
     """``log z`` such that the law ``f(m) z^m`` has mean ``lam`` (Newton on log z, bracketed)."""
     m = np.arange(logf.size, dtype=float)
     ok = np.isfinite(logf)
@@ -66,7 +66,7 @@ def _tilt(logf: np.ndarray, lam: float) -> float:
         mu1 = np.dot(m, p)
         return mu1, np.dot((m - mu1) ** 2, p)
 
-    lo, hi, s = -np.inf, np.inf, 0.0
+    lo, hi, s = -np.inf, np.inf, s0
     for _ in range(200):
         mean, var = mean_var(s)
         if abs(mean - lam) <= 1e-13 * max(lam, 1.0):
@@ -87,23 +87,26 @@ def _tilt(logf: np.ndarray, lam: float) -> float:
 def _normalised(x: np.ndarray) -> np.ndarray:
     """``exp(x)`` normalised to sum 1, computed without overflow."""
     y = x - x.max()
-    keep = y > -740.0  # below this exp underflows; skipping it avoids slow subnormals
+    keep = y > -700.0  # below, exp gives subnormals (slow arithmetic) or 0: treat as 0
     p = np.zeros_like(y)
     p[keep] = np.exp(y[keep])
     return p / p.sum()
 
 
-def _law(rates, N, M, P0, mu):
+def _law(rates, N, M, P0, mu, hint=None):
     """The tilted law on 0..N, computed on the shortest window 0..n (n doubling from 4096)
-    beyond which it is below e^-740 of its maximum, i.e. zero in double precision."""
-    n = min(N, 4096)
+    beyond which it is below e^-700 of its maximum (set to zero: subnormal range).
+    ``hint`` (a dict) carries the window and log z between calls of a self-consistent solve."""
+    hint = {} if hint is None else hint
+    n = min(N, hint.get("n", 4096))
     while True:
         logf = log_weights(rates, N, M, P0, mu, upto=n)
-        s = _tilt(logf, N / M)
+        s = _tilt(logf, N / M, hint.get("s", 0.0))
         x = logf + s * np.arange(n + 1)
-        if n == N or x[-1] < x.max() - 740.0:
+        if n == N or x[-1] < x.max() - 700.0:
             break
         n = min(2 * n, N)
+    hint.update(n=n, s=s)
     return np.pad(_normalised(x), (0, N - n)), s
 
 
@@ -133,7 +136,7 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     if not model.uses_P0 and not uses_mu:
         P, s = _law(model, N, M, 0.5, 1.0)
         return Law(m, P, float(P[0]), float(np.exp(s)), 1.0)
-    mb = np.arange(N + 1, dtype=float) ** (model.mu_beta if uses_mu else 0.0)
+    mb = model.mu_weights(N)
     lam = N / M
     # unknowns: logit P0 and log(mu M lambda^mu_beta) (order-one scales)
     mu_scale = 1.0 / (M * max(lam, 1e-300) ** (model.mu_beta or 0.0))
@@ -143,9 +146,11 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
         mu = mu_scale * np.exp(x[1]) if uses_mu else 1.0
         return P0, mu
 
+    hint = {}
+
     def residual(x):
         P0, mu = unpack(x)
-        P, _ = _law(model, N, M, P0, mu)
+        P, _ = _law(model, N, M, P0, mu, hint)
         r = [np.log(max(P[0], 1e-300)) - np.log(P0)]
         if uses_mu:
             r.append(np.log(M * np.dot(P, mb) * mu))
@@ -154,11 +159,11 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     guess_P0 = 1.0 / (1.0 + lam)
     x0 = [np.log(guess_P0 / (1 - guess_P0))] + ([0.0] if uses_mu else [])
     sol = optimize.root(residual, x0, method="hybr", options={"xtol": 1e-13})
-    if not sol.success or np.max(np.abs(sol.fun)) > 1e-9:
+    if np.max(np.abs(residual(sol.x))) > 1e-10:  # hybr may flag 'no progress' at round-off
         raise RateError(f"rates {model.name!r}: no self-consistent stationary law found for "
                         f"N = {N}, M = {M} ({sol.message})")
     P0, mu = unpack(sol.x)
-    P, s = _law(model, N, M, P0, mu)
+    P, s = _law(model, N, M, P0, mu, hint)
     return Law(m, P, float(P[0]), float(np.exp(s)), float(mu))
 
 
@@ -175,6 +180,16 @@ def _partitions(N: int, parts: int, largest: int):
             yield (first,) + rest
 
 
+def _count_partitions(N: int, M: int) -> int:
+    """Number of partitions of N into at most M parts (the states of the histogram chain)."""
+    table = np.zeros(N + 1, dtype=object)  # exact integers
+    table[0] = 1
+    for part in range(1, min(M, N) + 1):  # partitions into parts <= M = into at most M parts
+        for n in range(part, N + 1):
+            table[n] += table[n - part]
+    return int(table[N])
+
+
 def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None = None,
                max_states: int = 200_000) -> Law:
     """Exact f_M(m) of the finite system by enumerating its Markov chain.
@@ -189,19 +204,22 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
     if average not in ("time", "hop"):
         raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
     model = make(rates, beta).bind(N, M)
+    count = _count_partitions(N, M)
+    if count > max_states:
+        raise ValueError(f"N = {N}, M = {M}: {count} states exceed max_states = {max_states}; "
+                         "use product_law (state-independent rates) or simulate")
     states = [np.bincount(np.array(p, dtype=int), minlength=N + 1) for p in _partitions(N, M, N)]
-    if len(states) > max_states:
-        raise ValueError(f"N = {N}, M = {M}: {len(states)} states exceed max_states = {max_states}")
     for c in states:
         c[0] = M - c[1:].sum()
     index = {c.tobytes(): i for i, c in enumerate(states)}
     n = len(states)
     kk = np.arange(N + 1, dtype=float)
+    mb = model.mu_weights(N)
     rows, cols, vals = [], [], []
     out_rate = np.zeros(n)
     for i, c in enumerate(states):
         P0 = c[0] / M
-        mu = 1.0 / np.dot(c, kk ** model.mu_beta) if model.mu_beta is not None else 1.0
+        mu = 1.0 / np.dot(c, mb) if model.mu_beta is not None else 1.0
         win = model.w_in(kk, P0, mu, N, M)
         wout = model.w_out(kk, P0, mu, N, M)
         occupied = np.flatnonzero(c)

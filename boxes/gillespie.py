@@ -45,25 +45,25 @@ def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
     ref = 0.5
     use_mu = rates.mu_beta is not None
 
-    def powers(fun):
-        if not use_mu:
-            return 0.0
-        a, b = fun(1.0, ref, 1.0), fun(1.0, ref, 2.0)
-        return float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
-
     def win(kk, p0, mu):
         return rates.w_in(kk, p0, mu, N, M)
 
     def wout(kk, p0, mu):
         return rates.w_out(kk, p0, mu, N, M)
 
-    p_in = powers(lambda kk, p0, mu: win(np.asarray(kk), p0, mu)) if N > 1 else 0.0
-    p_out = powers(lambda kk, p0, mu: wout(np.asarray(kk), p0, mu))
-    p_e = powers(lambda kk, p0, mu: win(np.asarray(0.0), p0, mu))
+    def power_of_mu(w, kk):
+        """p in W = g mu^p h, from doubling mu (0 when mu is not used)."""
+        if not use_mu:
+            return 0.0
+        a, b = float(w(kk, ref, 1.0)), float(w(kk, ref, 2.0))
+        return float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
+
+    p_in = power_of_mu(win, 1.0) if N > 1 else 0.0
+    p_out = power_of_mu(wout, 1.0)
+    p_e = power_of_mu(win, 0.0)
     iw = win(k, ref, 1.0)
     o = wout(k, ref, 1.0)
-    k1_in = 1 if N > 1 else None
-    pin = win(1.0, P0, 1.0) / iw[1] if k1_in else np.ones(M + 1)
+    pin = win(1.0, P0, 1.0) / iw[1] if N > 1 else np.ones(M + 1)  # W_in(1) = 0 when N = 1
     pout = wout(1.0, P0, 1.0) / o[1]
     e = win(0.0, P0, 1.0)
     # verify the form on a grid of states
@@ -81,7 +81,7 @@ def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
                     "'master' or 'exact', which take any rates")
     o[0] = 0.0
     iw[0] = 0.0
-    kb = k ** rates.mu_beta if use_mu else np.zeros(N + 1)
+    kb = rates.mu_weights(N)
     return SeparableRates(o, iw, kb, e, pin, pout, p_e, p_in, p_out, use_mu)
 
 
@@ -173,7 +173,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     m = np.arange(N + 1)
     c = _initial(N, M, rng)
-    if M == 1 or N == 0:  # no hop is possible: the state is frozen
+    if M == 1:  # no hop is possible: the state is frozen
         f = c / M
         z = np.zeros(N + 1)
         rows = np.tile(f, (chunks, 1))
@@ -187,18 +187,26 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     state = np.zeros(2, dtype=np.int64)
     clock = np.zeros(4)
 
+    oi = sr.o * sr.iw
+    touched = [int(np.flatnonzero(c)[-1])]  # classes above this hold no box and were never touched
+
     def start():
-        kmax = int(np.flatnonzero(c)[-1])
-        cap = 1 << int(np.ceil(np.log2(max(kmax + 1, 2))))
-        state[:] = (min(cap, capmax), kmax)
-        _kernels.build_tree(c, sr.o, sr.iw, tree, state[0])
-        clock[:] = (0.0, 0.0, float(np.dot(c, sr.o * sr.iw)), float(np.dot(c, sr.kb)))
-        acc_h[:] = acc_t[:] = stamp_h[:] = stamp_t[:] = 0.0
+        # only classes 0..touched and tree rows 1..cap were written: reset those (O(k_max), not O(N))
+        kmax = int(np.flatnonzero(c[: touched[0] + 1])[-1])
+        cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), capmax)
+        tree[: max(cap, int(state[0])) + 1] = 0.0
+        state[:] = (cap, kmax)
+        _kernels.build_tree(c, sr.o, sr.iw, tree, cap)
+        used = slice(0, kmax + 1)
+        clock[:] = (0.0, 0.0, float(np.dot(c[used], oi[used])), float(np.dot(c[used], sr.kb[used])))
+        for a in (acc_h, acc_t, stamp_h, stamp_t):
+            a[: touched[0] + 2] = 0.0
 
     def advance(n):
         code = _kernels.hop_chunk(c, tree, state, sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout,
                                   sr.p_e, sr.p_in, sr.p_out, sr.use_mu, n, rng,
                                   acc_h, acc_t, stamp_h, stamp_t, clock)
+        touched[0] = max(touched[0], int(state[1]))
         if code < 0:
             raise RateError(f"rates {model.name!r}: the total hop rate vanished (absorbing "
                             f"state with {c[0]} empty boxes)")

@@ -52,7 +52,7 @@ class MasterEquation:
 
     def __post_init__(self):
         self.m = np.arange(self.n_max + 1, dtype=float)
-        self.mb = self.m ** self.rates.mu_beta if self.rates.mu_beta is not None else None
+        self.mb = self.rates.mu_weights(self.n_max) if self.rates.mu_beta is not None else None
 
     def _parts(self, y):
         N, M, m = self.N, self.M, self.m
@@ -149,7 +149,7 @@ def initial_poisson(eq: MasterEquation) -> np.ndarray:
 
 @dataclass
 class Solution:
-    """``P[i]`` at ``t[i]`` (rows), and the master equation solved."""
+    """``P[i]`` at ``t[i]`` (rows, on m = 0..n_max of the equation), and the equation solved."""
 
     t: np.ndarray
     P: np.ndarray
@@ -187,7 +187,7 @@ def stationary(rates, N: int, M: int, *, beta: float | None = None, tol: float =
 
     The equations for m = 0 and m = n_max are replaced by the invariants ``sum P = 1`` and
     ``sum m P = lambda`` (the rows of dP/dt are linearly dependent through them). Starts
-    from Poisson(lambda). Returns ``(P, iterations)``.
+    from Poisson(lambda). Returns ``(P, iterations)``, P on m = 0..N (zero above n_max).
     """
     eq = _equation(rates, N, M, beta, n_max)
     lam = N / M
@@ -214,6 +214,6 @@ def stationary(rates, N: int, M: int, *, beta: float | None = None, tol: float =
             s *= 0.5
         y, r = np.maximum(trial, 0.0), F(np.maximum(trial, 0.0))
         if np.max(np.abs(r)) < tol:
-            return y, it
+            return np.pad(y, (0, N - eq.n_max)), it
     raise RuntimeError(f"master stationary solve: no convergence in {max_iter} Newton "
                        f"iterations (residual {np.max(np.abs(r)):.3g})")

@@ -148,12 +148,19 @@ class RateModel:
         m = np.asarray(m)
         return tuple(np.where(m <= 0, 0.0, d(m, P0, mu, N, M)) for d in self._d["out"])
 
+    def mu_weights(self, n: int) -> np.ndarray:
+        """``m^mu_beta`` for m = 0..n, with 0 at m = 0 (the normaliser runs over occupied
+        boxes: it makes the departure probabilities sum to one); zeros if ``mu`` is unused."""
+        w = np.zeros(n + 1)
+        if self.mu_beta is not None:
+            w[1:] = np.arange(1, n + 1, dtype=float) ** self.mu_beta
+        return w
+
     def mu(self, P: np.ndarray, M: int) -> float:
-        """The normaliser ``mu = (M sum_m P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
+        """The normaliser ``mu = (M sum_{m>=1} P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
         if self.mu_beta is None:
             return 1.0
-        m = np.arange(P.size, dtype=float)
-        return 1.0 / (M * np.dot(P, m ** self.mu_beta))
+        return 1.0 / (M * np.dot(P, self.mu_weights(P.size - 1)))
 
     @property
     def uses_P0(self) -> bool:

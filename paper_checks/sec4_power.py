@@ -4,7 +4,7 @@ m^-0.5 e^-0.097 m at N=10000, M=3200 in 2D) against the model at the same N, M, 
 All three methods on one figure per case."""
 from __future__ import annotations
 
-import numpy as np
+from boxes import fit
 
 from . import Check, Row
 from .sec4_biased import three_methods
@@ -28,7 +28,6 @@ def run(size, out):
         law, a_exact, a_master, g, sim = three_methods(check, ax, "power", N, M, hops, seed=8,
                                                        beta=beta, form="power", label="")
         keep = law.P >= 1e-12 * law.P.max()
-        from boxes import fit
         f = fit(law.m[keep], law.P[keep], "power")
         check.rows.append(Row(f"{name}: beta of the exact law's fit", f.beta, 0.0, beta,
                               bool(abs(f.beta - beta) < 1e-8), "form e^-alpha m/m^beta, < 1e-8"))

@@ -90,9 +90,9 @@ def _law(scene, progress):
     if p["method"] == "master":
         if p["t_max"] > 0:
             P = boxes.integrate(p["rates"], N, M, p["t_max"], beta=beta).P[-1]
+            P = np.pad(P, (0, N + 1 - P.size))  # the equation's state may be cut at n_max < N
         else:
             P = boxes.master_stationary(p["rates"], N, M, beta=beta)[0]
-        P = np.pad(P, (0, N + 1 - P.size))
     elif p["law"] == "finite":
         model = boxes.make(p["rates"], beta).bind(N, M)
         exact_law = boxes.finite_law if (model.uses_P0 or model.mu_beta is not None) else boxes.product_law

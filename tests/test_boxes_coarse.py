@@ -70,4 +70,4 @@ def test_fit_validates_and_gives_the_model_alpha():
         boxes.fit([0, 1], [0.5, 0.5], "power")
     law = boxes.stationary("biased", 300, 100)
     f = boxes.fit(law.m[law.P > 1e-12], law.P[law.P > 1e-12], "biased", N=300, M=100)
-    assert abs(f.alpha_model - f.alpha) < 1e-9 and abs(f.lam - 3) < 1e-9
+    assert abs(f.alpha_model - f.alpha) < 1e-9 and abs(f.lam - 3) < 1e-8  # the tail below 1e-12 was cut

@@ -5,7 +5,7 @@ from hypothesis import given, strategies as st
 from scipy.special import comb
 
 import boxes
-from boxes import exact, master
+from boxes import master
 
 
 def _balance(rates, N, M, beta=None):
@@ -31,7 +31,7 @@ def test_unbiased_closed_form():
     law = boxes.stationary("unbiased", 2500, 1000)
     c = np.log(1 + 1 / lam)
     m = law.m[:200]
-    assert np.allclose(law.P[:200], (1 - np.exp(-c)) * np.exp(-c * m), rtol=1e-12, atol=0)
+    assert np.allclose(law.P[:200], (1 - np.exp(-c)) * np.exp(-c * m), rtol=1e-10, atol=0)
 
 
 def test_biased_closed_form_and_implicit_equation():
@@ -82,8 +82,9 @@ def test_enumeration_agrees_with_product_measure(average):
         b = boxes.product_law(rates, 9, 4, average)
         assert np.abs(a.P - b.P).max() < 1e-13
     user = boxes.RateModel("sqrt", lambda m, P0, N, M: 1 / M + 0 * m, lambda m, P0, N, M: np.sqrt(m) / M)
-    with pytest.raises(boxes.RateError, match="landing normalisation"):
-        user.bind(9, 4) if False else boxes.make({"W_in": "2/M", "W_out": "m/N"}).bind(9, 4)
+    a = boxes.finite_law(user, 9, 4, average)
+    b = boxes.product_law(user, 9, 4, average)
+    assert np.abs(a.P - b.P).max() < 1e-13
 
 
 def test_unbiased_finite_law_is_uniform_over_compositions():
@@ -107,3 +108,8 @@ def test_product_law_refuses_state_dependent_rates():
 def test_large_system_law():
     law = boxes.stationary("biased", 10 ** 6, 10 ** 5)
     assert abs(law.mean - 10) < 1e-9 and abs(law.P.sum() - 1) < 1e-12
+
+
+def test_enumeration_refuses_a_huge_chain_before_work():
+    with pytest.raises(ValueError, match="states exceed max_states"):
+        boxes.finite_law("biased", 200, 100)

@@ -47,4 +47,6 @@ def test_truncated_state_space_keeps_the_law():
     """Large N: the equation is cut where the law is zero in double precision."""
     P, _ = boxes.master_stationary("unbiased", 6000, 3000)
     law = boxes.stationary("unbiased", 6000, 3000)
-    assert np.abs(P - law.P[:P.size]).max() < 1e-12 and law.P[P.size:].sum() < 1e-290
+    n = master._equation("unbiased", 6000, 3000, None, None).n_max
+    assert n < 6000 and P.size == 6001 and np.all(P[n + 1:] == 0)
+    assert np.abs(P - law.P).max() < 1e-12 and law.P[n + 1:].sum() < 1e-290

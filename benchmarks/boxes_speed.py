@@ -1,0 +1,172 @@
+"""Speed of the boxes package.
+
+1. Gillespie hops/s (Fenwick kernel, one core) for M = 10^2..10^5 and N = 10^3..10^6,
+   against the plain direct method (labelled boxes, O(M) per hop: boxes._kernels.direct_hops)
+   and against the cost of the uniforms a hop draws (the floor).
+2. Master equation: time against error of the ODE (Radau, BDF; rtol scanned; integrated to
+   stationarity) and of the direct stationary solve, against the exact law.
+3. Exact mean-field law: time against N up to 10^6.
+
+    python benchmarks/boxes_speed.py [--quick]
+
+Prints tables (medians of repeats, CPU time of the process) and writes
+benchmarks/boxes_speed.json. Run as ``OMP_NUM_THREADS=1 python benchmarks/boxes_speed.py``.
+"""
+from __future__ import annotations
+
+import argparse
+import json
+import platform
+import time
+from pathlib import Path
+
+import numpy as np
+from numba import njit
+
+import boxes
+from boxes import _kernels, gillespie
+
+
+@njit(cache=True)
+def _uniforms(rng, n):
+    s = 0.0
+    for _ in range(n):
+        s += rng.random()
+    return s
+
+
+def median_time(fn, repeats):
+    """Median CPU time of this process over ``repeats`` calls (the machine is shared: CPU
+    time is not inflated by waiting for a core; run with OMP_NUM_THREADS=1 for one core)."""
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times))
+
+
+def kernel_rate(rates, N, M, hops, repeats):
+    """Hops/s of the Fenwick kernel at stationarity (one warm-up chunk of ``hops``)."""
+    model = boxes.make(rates).bind(N, M)
+    sr = gillespie.separable(model, N, M)
+    rng = np.random.default_rng(1)
+    c = gillespie._initial(N, M, rng)
+    capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
+    tree = np.zeros((capmax + 1, 2))
+    acc = [np.zeros(N + 1) for _ in range(4)]
+    state = np.zeros(2, dtype=np.int64)
+    clock = np.zeros(4)
+
+    def chunk():
+        kmax = int(np.flatnonzero(c)[-1])
+        state[:] = (min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), capmax), kmax)
+        tree[:] = 0.0
+        _kernels.build_tree(c, sr.o, sr.iw, tree, state[0])
+        clock[:] = (0.0, 0.0, float(np.dot(c, sr.o * sr.iw)), float(np.dot(c, sr.kb)))
+        _kernels.hop_chunk(c, tree, state, sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e,
+                           sr.p_in, sr.p_out, sr.use_mu, hops, rng, *acc, clock)
+
+    for _ in range(3):  # warm up: compile, and bring the histogram near stationarity
+        chunk()
+    return hops / median_time(chunk, repeats), int(state[1])
+
+
+def direct_rate(rates, N, M, hops, repeats):
+    model = boxes.make(rates).bind(N, M)
+    k = np.arange(N + 1.0)
+    w_in = np.array([model.w_in(k, Z / M, 1.0, N, M) for Z in range(M + 1)])
+    w_out = np.array([model.w_out(k, Z / M, 1.0, N, M) for Z in range(M + 1)])
+    rng = np.random.default_rng(2)
+    n = rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
+    hh, ht = np.zeros(N + 1), np.zeros(N + 1)
+    _kernels.direct_hops(n, w_in, w_out, 10, rng, hh, ht)
+    return hops / median_time(lambda: _kernels.direct_hops(n, w_in, w_out, hops, rng, hh, ht), repeats)
+
+
+def master_work_precision(N, M, rates, repeats):
+    """ODE time against error: at t = 20 (transient, against Radau at rtol 1e-13) and at
+    t = 2000 (stationary, against the exact law); and the direct stationary solve."""
+    law = boxes.stationary(rates, N, M).P
+    ref = boxes.integrate(rates, N, M, 20.0, rtol=1e-13, atol=1e-17).P[-1]
+    rows = []
+    for method in ("Radau", "BDF", "LSODA"):
+        for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
+            sol = {}
+
+            def go():
+                sol["s"] = boxes.integrate(rates, N, M, 20.0, method=method, rtol=rtol, atol=rtol * 1e-4)
+            t = median_time(go, repeats)
+            s = sol["s"]
+            rows.append({"what": f"ODE {method} to t=20", "rtol": rtol, "time_s": t,
+                         "error": float(np.abs(s.P[-1] - ref).max()), "nfev": int(s.nfev), "njev": int(s.njev)})
+    for method in ("Radau", "BDF"):
+        for rtol in (1e-4, 1e-6, 1e-8, 1e-10):
+            sol = {}
+
+            def go():
+                sol["s"] = boxes.integrate(rates, N, M, 2000.0, method=method, rtol=rtol, atol=rtol * 1e-4)
+            t = median_time(go, repeats)
+            s = sol["s"]
+            rows.append({"what": f"ODE {method} to t=2000", "rtol": rtol, "time_s": t,
+                         "error": float(np.abs(s.P[-1] - law).max()), "nfev": int(s.nfev), "njev": int(s.njev)})
+    res = {}
+
+    def direct():
+        res["P"], res["it"] = boxes.master_stationary(rates, N, M)
+    t = median_time(direct, repeats)
+    rows.append({"what": "direct stationary (Newton)", "rtol": None, "time_s": t,
+                 "error": float(np.abs(res["P"] - law).max()), "nfev": res["it"], "njev": res["it"]})
+    return rows
+
+
+def main(argv=None):
+    ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
+    ap.add_argument("--quick", action="store_true")
+    args = ap.parse_args(argv)
+    repeats = 3 if args.quick else 5
+    hops = 1_000_000 if args.quick else 5_000_000
+    cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")
+                if line.startswith("model name")), platform.machine())
+    out = {"machine": f"{cpu}, {platform.system()}, python {platform.python_version()}, "
+                      f"numpy {np.__version__}", "repeats": repeats, "hops_per_chunk": hops}
+    rng = np.random.default_rng(0)
+    _uniforms(rng, 10)
+    uniforms = 1e7 / median_time(lambda: _uniforms(rng, 10 ** 7), repeats)
+    out["uniforms_per_s"] = uniforms
+    print(f"floor: {uniforms:.3g} uniforms/s from the same Generator; a hop draws about 2.1 "
+          f"-> at most {uniforms / 2.1:.3g} hops/s")
+    rows = []
+    grid = [(N, M) for N in (10 ** 3, 10 ** 4, 10 ** 5, 10 ** 6) for M in (10 ** 2, 10 ** 3, 10 ** 4, 10 ** 5)
+            if N >= M]
+    print(f"\n{'rates':<9} {'N':>8} {'M':>7} {'k_max':>6} {'Fenwick hops/s':>15} {'direct hops/s':>14} {'ratio':>8}")
+    for rates in ("unbiased", "biased"):
+        for N, M in grid:
+            fast, kmax = kernel_rate(rates, N, M, hops, repeats)
+            # the reference tabulates W[Z, k]: only where that table is small
+            direct = direct_rate(rates, N, M, max(2000, 2_000_000 // M), repeats) if (M + 1) * (N + 1) <= 2e7 else None
+            rows.append({"rates": rates, "N": N, "M": M, "k_max": kmax, "fenwick_hops_per_s": fast,
+                         "direct_hops_per_s": direct, "ratio": fast / direct if direct else None})
+            print(f"{rates:<9} {N:>8} {M:>7} {kmax:>6} {fast:>15.3g} "
+                  f"{(f'{direct:.3g}' if direct else '-'):>14} {(f'{fast / direct:.3g}' if direct else '-'):>8}")
+    out["gillespie"] = rows
+    print("\nmaster equation, biased N=300, M=100 (error: max |P - exact|)")
+    wp = master_work_precision(300, 100, "biased", repeats)
+    for r in wp:
+        print(f"  {r['what']:<28} rtol={r['rtol']!s:<7} {r['time_s']:.3g} s  error {r['error']:.2e}  "
+              f"nfev {r['nfev']} njev {r['njev']}")
+    out["master"] = wp
+    print("\nexact mean-field law (incl. rate checks)")
+    ex = []
+    for rates, beta in (("unbiased", None), ("biased", None), ("power", 0.5)):
+        for N in (10 ** 3, 10 ** 4, 10 ** 5, 10 ** 6):
+            boxes.stationary(rates, 100, 10, beta=beta)
+            t = median_time(lambda: boxes.stationary(rates, N, N // 10, beta=beta), repeats)
+            ex.append({"rates": rates, "N": N, "M": N // 10, "time_s": t})
+            print(f"  {rates:<9} N={N:>8} M={N // 10:>7}: {t:.3g} s")
+    out["exact"] = ex
+    Path(__file__).with_name("boxes_speed.json").write_text(json.dumps(out, indent=1))
+
+
+if __name__ == "__main__":
+    main()
