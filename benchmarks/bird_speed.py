@@ -16,10 +16,7 @@ Prints markdown tables (medians of repeated timings, one core, numba):
 from __future__ import annotations
 
 import argparse
-import math
 import platform
-import resource
-import statistics
 import subprocess
 import sys
 import time
@@ -28,6 +25,8 @@ import numpy as np
 from numba import njit
 
 sys.path.insert(0, __file__.rsplit("/benchmarks/", 1)[0])
+
+from _timing import median_time
 
 from langevin import spatial as S  # noqa: E402
 from langevin.bird import Bird, step_reference  # noqa: E402
@@ -48,13 +47,6 @@ def _floor(n_steps, N, d, rng):
     return acc
 
 
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return statistics.median(times)
 
 
 def make(d, N):

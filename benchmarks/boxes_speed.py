@@ -17,10 +17,10 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import median_time
 from numba import njit
 
 import boxes
@@ -35,15 +35,6 @@ def _uniforms(rng, n):
     return s
 
 
-def median_time(fn, repeats):
-    """Median CPU time of this process over ``repeats`` calls (the machine is shared: CPU
-    time is not inflated by waiting for a core; run with OMP_NUM_THREADS=1 for one core)."""
-    times = []
-    for _ in range(repeats):
-        t0 = time.process_time()
-        fn()
-        times.append(time.process_time() - t0)
-    return float(np.median(times))
 
 
 def kernel_rate(rates, N, M, hops, repeats):

@@ -17,24 +17,14 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import time
 
 import numpy as np
+from _timing import median_time
 
 import scenes
 from meanfield import forces, particles
 from meanfield.fokker_planck import FokkerPlanck, Grid
 from meanfield.stationary import solve
-
-
-def median_time(fn, repeats):
-    fn()
-    times = []
-    for _ in range(repeats):
-        t = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t)
-    return float(np.median(times))
 
 
 def force_cost(quick):
@@ -48,12 +38,12 @@ def force_cost(quick):
     for n in sizes:
         v = rng.standard_normal(n)
         reps = 5 if n <= 100000 else 3
-        t_lin = median_time(lambda: particles.mean_field_force(v, lin), reps)
-        t_sor = median_time(lambda: particles.mean_field_force(v, sor), reps)
-        t_pow = median_time(lambda: particles.mean_field_force(v, fft, "sorted"), reps)
-        t_fft = median_time(lambda: particles.mean_field_force(v, fft, "fft", 4096), reps)
+        t_lin = median_time(lambda: particles.mean_field_force(v, lin), reps, warmup=1)
+        t_sor = median_time(lambda: particles.mean_field_force(v, sor), reps, warmup=1)
+        t_pow = median_time(lambda: particles.mean_field_force(v, fft, "sorted"), reps, warmup=1)
+        t_fft = median_time(lambda: particles.mean_field_force(v, fft, "fft", 4096), reps, warmup=1)
         if n <= 16000:
-            t_dir = median_time(lambda: particles.direct_force(v, sor), 3)
+            t_dir = median_time(lambda: particles.direct_force(v, sor), 3, warmup=1)
             ratio = f"{t_dir / t_sor:.0f} | {t_dir / t_fft:.0f}"
             t_dir = f"{t_dir:.3g}"
         else:
@@ -118,7 +108,7 @@ def pde_precision(quick):
     print("|---|---|---|---|---|---|")
     for cells in (128, 256, 512, 1024, 2048) + (() if quick else (4096,)):
         grid = Grid(6.0, cells)
-        t_st = median_time(lambda: solve(grid, f, 1.0, 1.0), 3)
+        t_st = median_time(lambda: solve(grid, f, 1.0, 1.0), 3, warmup=1)
         st = solve(grid, f, 1.0, 1.0)
         solver = FokkerPlanck(grid, f, 1.0, 1.0, 0.01)
         box = {}

@@ -12,10 +12,10 @@ from __future__ import annotations
 import argparse
 import json
 import platform
-import time
 from pathlib import Path
 
 import numpy as np
+from _timing import median_time
 from numba import njit
 
 from langevin import Ring
@@ -31,13 +31,6 @@ def _draw(out, n, rng):
             out[i] = rng.standard_normal()
 
 
-def median_time(fn, repeats):
-    times = []
-    for _ in range(repeats):
-        t0 = time.perf_counter()
-        fn()
-        times.append(time.perf_counter() - t0)
-    return float(np.median(times))
 
 
 def main(argv=None):

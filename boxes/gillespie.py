@@ -12,9 +12,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from langevin.stats import block_stderr
+
 from . import _kernels
 from .rates import RateError, RateModel, make
-from langevin.stats import block_stderr
 
 
 @dataclass

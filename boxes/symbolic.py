@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import sympy as sp
 
-from .rates import M_, N_, P0_, RateModel, m_, mu_, make
+from .rates import M_, N_, P0_, RateModel, m_, make, mu_
 
 lam = sp.Symbol("lambda", positive=True)
 alpha = sp.Symbol("alpha", positive=True)

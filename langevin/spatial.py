@@ -31,6 +31,8 @@ import math
 
 import numpy as np
 
+from scenes.output import pyplot, save
+
 from . import _spatial_kernels as SK
 from .observables import Observer, Series
 from .stats import block_means, scalar
@@ -226,9 +228,7 @@ def sonine_a2(v) -> float:
 def plot_snapshot(x, L: float, path, title: str = "", bins: int = 50):
     """PNG of one configuration: scatter of the first two coordinates (d >= 2, Fig. 11)
     or a histogram of the positions (d = 1, Fig. 4)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     x = np.mod(as_points(x), L)
     fig, ax = plt.subplots(figsize=(5, 5) if x.shape[1] > 1 else (6, 3.5))
@@ -244,9 +244,7 @@ def plot_snapshot(x, L: float, path, title: str = "", bins: int = 50):
         ax.set_ylim(0, L)
         ax.set_aspect("equal")
     ax.set_title(title, fontsize=9)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
     return path
 
 

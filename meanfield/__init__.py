@@ -8,8 +8,18 @@ as particles (:mod:`meanfield.particles`), by its nonlinear Fokker-Planck equati
 """
 from .fokker_planck import FokkerPlanck, Grid, effective_force
 from .forces import Force, Pieces, from_expression, from_function, linear, make, two_regime
-from .particles import (STRONG_ORDER, WEAK_ORDER, Stepper, coarsen, direct_force, force_method,
-                        linear_stationary_variance, mean_field_force, power_split, simulate)
+from .particles import (
+                        STRONG_ORDER,
+                        WEAK_ORDER,
+                        Stepper,
+                        coarsen,
+                        direct_force,
+                        force_method,
+                        linear_stationary_variance,
+                        mean_field_force,
+                        power_split,
+                        simulate,
+)
 from .stationary import NotConverged, Stationary, potential, solve, tail_fits
 
 __all__ = ["FokkerPlanck", "Force", "Grid", "NotConverged", "Pieces", "STRONG_ORDER", "Stationary",

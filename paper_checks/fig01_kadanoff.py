@@ -10,7 +10,6 @@ from __future__ import annotations
 import numpy as np
 
 import scenes
-
 from scenes.output import pyplot, save
 
 from . import Check, Row

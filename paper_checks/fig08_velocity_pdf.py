@@ -13,7 +13,6 @@ import numpy as np
 
 from langevin import Ring
 from langevin.stats import block_means
-
 from scenes.output import pyplot, save
 
 from . import Check, Row

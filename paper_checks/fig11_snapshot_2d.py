@@ -2,8 +2,6 @@
 tau = 100, r = 0.01)."""
 from __future__ import annotations
 
-import numpy as np
-
 import scenes
 from langevin.spatial import plot_snapshot
 

@@ -3,6 +3,7 @@ homogeneous (tau = 0.01, r = 0.99: d2 = 1); N = 2000, tau_c = 0.5, l = 0.4."""
 from __future__ import annotations
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -21,9 +22,7 @@ def bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, samples, observe, seed
 
 def correlation_check(name, title, d, N, tau_c, l, paper_d2, size, out, burn_in, duration, R_max):
     """Run both regimes, fit d2 over the range detected above l, plot C(R)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -45,10 +44,7 @@ def correlation_check(name, title, d, N, tau_c, l, paper_d2, size, out, burn_in,
     ax.set_ylabel("C(R)")
     ax.set_title(f"Bird {d}D, N={N}, tau_c={tau_c}, l={l} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     check.notes = ("d2 is the slope over the one-decade window above l that is closest to a "
                    "line; the paper does not state its range")
     return check

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -16,9 +17,7 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
     """Run each N; the check: the two largest N agree within 4 combined standard errors
     (tau_c* is compared with the imposed tau_c = 0.5: paper, tau_c* >= tau_c). d2 is fitted
     over the same stated range R in [l, 8 l] at every N."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     rows = {"T_g": [], "d2": [], "collision_rate": [], "tau_c_measured": []}
@@ -53,10 +52,7 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
         ax.set_xlabel("N")
         ax.set_title(k, fontsize=9)
     fig.suptitle(f"Bird {d}D, tau=100, r=0.5, tau_c=0.5, l={l} [{size}]", fontsize=9)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     return check
 
 

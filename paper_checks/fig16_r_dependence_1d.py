@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -16,9 +17,7 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
     """One run per r. Verdicts on the trends the paper states or shows: from the largest to
     the smallest r, tau_c* - tau_c shrinks, and T_g and d2 fall (each by > 4 combined se).
     d2 over the stated range [l, 8 l]; D from the MSD (reported; long lags need the full size)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     keys = ("T_g", "d2", "collision_rate", "tau_c_measured", "D")
@@ -49,10 +48,7 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
         ax.set_xlabel("r")
         ax.set_title(k, fontsize=9)
     fig.suptitle(f"Bird {d}D, N={N}, tau=100, tau_c=0.5, l={l} [{size}]", fontsize=9)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     return check
 
 

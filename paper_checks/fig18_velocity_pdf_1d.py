@@ -7,6 +7,7 @@ import math
 import numpy as np
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -17,9 +18,7 @@ TITLE = "Velocity pdfs of the Bird process in 1D (Fig. 18)"
 def pdf_check(name, title, d, N, tau_c, l, size, out, burn_in, duration):
     """Both regimes: the Sonine coefficient a2 (0 for a Gaussian; exactly -2/(N d + 2) for
     N independent Gaussian velocities) and the rescaled pdf P(v/sigma) on a log scale."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -47,10 +46,7 @@ def pdf_check(name, title, d, N, tau_c, l, size, out, burn_in, duration):
     ax.set_ylim(1e-6, 1)
     ax.set_title(f"Bird {d}D, N={N}, tau_c={tau_c}, l={l} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     return check
 
 

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -16,9 +17,7 @@ TITLE = "Velocity pdfs at fixed local density, Bird 2D (Fig. 20)"
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     N, burn, dur = (600, 150.0, 30.0) if size == "quick" else (10000, 300.0, 300.0)
     R = 1.0
@@ -52,9 +51,6 @@ def run(size, out):
     ax.set_ylabel("P(v / sigma)")
     ax.set_title(f"Bird 2D, N={N}, tau=100, r=0.5, R={R} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "fig20_velocity_pdf_at_density.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "fig20_velocity_pdf_at_density.png")
     check.notes = "sigma: the rms velocity of each set; R = 1 between l = 0.22 and L"
     return check

@@ -8,6 +8,7 @@ import math
 import numpy as np
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -40,9 +41,7 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
     """Homogeneous: f_M against the binomial law, in standard errors (a verdict only when
     the run is longer than the time to diffuse across a box many times, else the blocks
     are not independent); clustered: the fit m^-beta exp(-alpha m) and the excess tail."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     runs = box_runs(d, N, tau_c, l, M, burn_in, duration, "density_pdf")
@@ -84,10 +83,7 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
     ax.set_ylabel("f_M(m)")
     ax.set_title(f"Bird {d}D, N={N}, M={M}, tau_c={tau_c}, l={l} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     return check
 
 

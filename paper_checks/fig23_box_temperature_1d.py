@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from scenes.output import pyplot, save
+
 from . import Check, Row
 from .fig21_density_pdf_1d import box_runs
 
@@ -27,9 +29,7 @@ def temperature_check(name, title, d, N, tau_c, l, M, gamma_paper, size, out, bu
     """T_M(m) m/(m-1) for m >= 2 (the paper's (1/m) sum (v - <v>_m)^2 is biased by (m-1)/m
     even for independent velocities): equal to T_g in the homogeneous regime, and the slope
     of log T against log m (-gamma) in the clustered one."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check(name, title, size)
     runs = box_runs(d, N, tau_c, l, M, burn_in, duration, "box_temperature")
@@ -57,10 +57,7 @@ def temperature_check(name, title, d, N, tau_c, l, M, gamma_paper, size, out, bu
     ax.set_ylabel("T_M(m) m/(m-1)")
     ax.set_title(f"Bird {d}D, N={N}, M={M}, tau_c={tau_c}, l={l} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / f"{name}.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / f"{name}.png")
     check.notes = "boxes with m >= 2 seen at least 50 times"
     return check
 

@@ -9,6 +9,7 @@ import math
 import numpy as np
 
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -32,9 +33,7 @@ def tail_fit(u, pdf, se, k, u_min):
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check("fig25_velocity_tails_2d", TITLE, size)
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -61,8 +60,5 @@ def run(size, out):
     ax.set_ylabel("P(v / sigma)")
     ax.set_title(f"Bird 2D [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "fig25_velocity_tails_2d.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "fig25_velocity_tails_2d.png")
     return check

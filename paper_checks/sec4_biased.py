@@ -4,8 +4,10 @@ derivation of the law substituted back into the master equation."""
 from __future__ import annotations
 
 import numpy as np
+
 import boxes
 from boxes import symbolic
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -37,9 +39,7 @@ def three_methods(check, ax, rates, N, M, hops, seed, beta=None, form="biased", 
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     N, M = 300, 100
     hops = 2_000_000 if size == "quick" else 200_000_000
@@ -76,10 +76,7 @@ def run(size, out):
     ax.set_ylabel("P_m")
     ax.set_title(f"biased model, N={N}, M={M} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "sec4_biased.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_biased.png")
     check.notes = ("the model's alpha at lambda = 3 is 0.1303 (N -> inf: the paper's implicit "
                    "equation gives the same); the paper's 0.14 is its fit to the ring data. "
                    "The paper's stationary equation under eq. (expo2) has a typo: the diagonal "

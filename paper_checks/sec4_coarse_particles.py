@@ -7,6 +7,7 @@ import numpy as np
 
 import boxes
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -21,9 +22,7 @@ def _scene(M, tau, r, N, duration):
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     N, M, R = 300, 100, 10
     duration = 50.0 if size == "quick" else 5000.0
@@ -45,10 +44,7 @@ def run(size, out):
     ax.set_ylabel("f_M(m)")
     ax.set_title(f"ring N={N}: coarse-graining measured f_M [{size}]", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    check.figure = out / "sec4_coarse_particles.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_coarse_particles.png")
     check.notes = ("homogeneous: the convolution of the small-box law reproduces the big-box law "
                    "(Poisson); clustered: it does not, boxes are correlated. The quick run is short "
                    "(particles move little at tau = 0.01), so its numbers are indicative only.")

@@ -7,6 +7,7 @@ import numpy as np
 
 import boxes
 from boxes import coarse
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -14,9 +15,7 @@ TITLE = "Coarse-graining the geometric law to Poisson (sec. IV, eq. poisson)"
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     lam_star, n = 3.0, 60
     Rs = (10, 100, 1000) if size == "quick" else (10, 100, 1000, 10000, 100000)
@@ -54,8 +53,5 @@ def run(size, out):
     ax.set_ylabel("P*_m")
     ax.set_title(f"coarse-grained geometric law, lambda*={lam_star} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "sec4_coarse_poisson.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_coarse_poisson.png")
     return check

@@ -4,10 +4,9 @@ ring (tau = 100, r = 0.7, Fig. 9) fitted by the biased and power models (boxes.f
 beside the biased model's own law at lambda = 3."""
 from __future__ import annotations
 
-import numpy as np
-
 import boxes
 import scenes
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -15,9 +14,7 @@ TITLE = "Fit of the clustered ring's f_M(m) by the biased/power models (sec. IV,
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     N, M = 300, 100
     duration = 100.0 if size == "quick" else 5000.0
@@ -58,10 +55,7 @@ def run(size, out):
     ax.set_ylabel("f_M(m)")
     ax.set_title(f"ring N={N}, M={M}, duration {duration:g} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "sec4_fit_ring.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_fit_ring.png")
     check.notes = ("the biased model's law at lambda = 3 (no free parameter) follows the ring's f_M "
                    "over three decades; a weighted fit of e^-alpha m / m over all m >= 1 is dominated "
                    "by small m, where the 1/m form does not hold (chi2/dof >> 1)")

@@ -6,6 +6,7 @@ from __future__ import annotations
 import numpy as np
 
 from boxes import local_equilibrium as le
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -13,9 +14,7 @@ TITLE = "Local-equilibrium velocity pdf, eq. (numerica) (sec. IV)"
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check("sec4_local_equilibrium", TITLE, size)
     f, T = le.inelastic(0.14, 0.5, 400 if size == "quick" else 4000)
@@ -37,10 +36,7 @@ def run(size, out):
     ax.set_ylabel("P(v / sigma)")
     ax.set_title(f"eq. (numerica): alpha=0.14, beta=0.5 [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "sec4_local_equilibrium.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_local_equilibrium.png")
     check.notes = ("the paper's form drops the T_M(m)^-1/2 of each Gaussian; comparison with the "
                    "measured pdf of Fig. 8 waits for the ring's velocity_pdf and T_M(m)")
     return check

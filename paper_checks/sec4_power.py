@@ -5,6 +5,7 @@ All three methods on one figure per case."""
 from __future__ import annotations
 
 from boxes import fit
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .sec4_biased import three_methods
@@ -15,9 +16,7 @@ CASES = (("Fig. 21 (1D)", 500, 12000, 1.95, 0.26), ("Fig. 22 (2D)", 10000, 3200,
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     check = Check("sec4_power", TITLE, size)
     fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
@@ -40,10 +39,7 @@ def run(size, out):
         ax.set_xlabel("m")
         ax.set_ylabel("P_m")
         ax.legend(fontsize=7)
-    fig.tight_layout()
-    check.figure = out / "sec4_power.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_power.png")
     check.notes = ("at the figures' lambda = N/M and beta the model's alpha (3.19 for Fig. 21, "
                    "0.200 for Fig. 22 at full size) is not the paper's fitted alpha: the model gives "
                    "the functional form, alpha is set by lambda and beta.")

@@ -3,8 +3,10 @@ c = ln(1 + 1/lambda), by the three methods on one figure, and the finite system'
 from __future__ import annotations
 
 import numpy as np
+
 import boxes
 from boxes import symbolic
+from scenes.output import pyplot, save
 
 from . import Check, Row
 from .sec4_biased import three_methods
@@ -13,9 +15,7 @@ TITLE = "Unbiased boxes model: P_m = A e^-c m, c = ln(1 + 1/lambda) (sec. IV, eq
 
 
 def run(size, out):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     N, M = 300, 100
     lam = N / M
@@ -47,10 +47,7 @@ def run(size, out):
     ax.set_ylabel("P_m")
     ax.set_title(f"unbiased model, N={N}, M={M} [{size}]", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    check.figure = out / "sec4_unbiased.png"
-    fig.savefig(check.figure, dpi=110)
-    plt.close(fig)
+    check.figure = save(fig, out / "sec4_unbiased.png")
     check.notes = ("Gillespie at M = 100 follows the finite system's law (uniform over "
                    "compositions), which tends to the geometric law as M grows.")
     return check

@@ -25,6 +25,7 @@ import scenes
 from meanfield import forces
 from meanfield.fokker_planck import Grid
 from meanfield.stationary import solve, tail_fits
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -93,9 +94,7 @@ def run(size: str, out) -> Check:
 
 
 def _plot(path, st, st32, pdf, core, fits, p):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     v = st.grid.v
     fig, ax = plt.subplots(figsize=(6, 4.2))
@@ -114,7 +113,5 @@ def _plot(path, st, st32, pdf, core, fits, p):
     ax.set_ylabel("P(v)")
     ax.set_title(f"tau/tau_c = {p['tau'] / p['tau_c']:g}, u_c = {p['u_c']}", fontsize=9)
     ax.legend(fontsize=7)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
     return path

@@ -19,6 +19,7 @@ import scenes
 from meanfield import forces
 from meanfield.fokker_planck import Grid
 from meanfield.stationary import solve, tail_fits
+from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -60,9 +61,7 @@ def run(size: str, out) -> Check:
 
 
 def _plot(path, st, pdf, p):
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ax.semilogy(st.grid.v, st.P, "-", label="stationary law (angelo5)")
@@ -75,7 +74,5 @@ def _plot(path, st, pdf, p):
     ax.set_ylabel("P(v)")
     ax.set_title(f"tau/tau_c = {p['tau'] / p['tau_c']:g}: Gaussian", fontsize=9)
     ax.legend(fontsize=8)
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    plt.close(fig)
+    save(fig, path)
     return path

@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .collect import Table, collect
+from .output import pyplot, save
 from .spec import SceneError
 
 
@@ -44,9 +45,7 @@ def plot(out, x: str | None = None) -> list[Path]:
     ``x`` is the axis along the abscissa (default: the last axis, replica aside, with more
     than one value).
     """
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
+    plt = pyplot()
 
     table = collect(out)
     axes = [a for a in table.sweep.axes if a.name != "replica"]
@@ -91,9 +90,6 @@ def plot(out, x: str | None = None) -> list[Path]:
         ax.set_title(title, fontsize=9)
         if varying:
             ax.legend(fontsize=7)
-        fig.tight_layout()
-        path = folder / f"{name}.png"
-        fig.savefig(path, dpi=110)
-        plt.close(fig)
+        path = save(fig, folder / f"{name}.png")
         paths.append(path)
     return paths

@@ -4,7 +4,8 @@ import pytest
 from scipy.stats import nbinom
 
 import boxes
-from boxes import coarse, local_equilibrium as le
+from boxes import coarse
+from boxes import local_equilibrium as le
 
 
 def test_geometric_coarse_grains_to_negative_binomial_then_poisson():

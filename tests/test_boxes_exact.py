@@ -1,7 +1,8 @@
 """Exact stationary laws: detailed balance, normalisation, mean, closed forms, finite system."""
 import numpy as np
 import pytest
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 from scipy.special import comb
 
 import boxes

@@ -2,7 +2,8 @@
 import numpy as np
 import pytest
 import sympy as sp
-from hypothesis import given, strategies as st
+from hypothesis import given
+from hypothesis import strategies as st
 
 import boxes
 from boxes.rates import RateError, RateModel

@@ -1,0 +1,20 @@
+"""Timing shared by the benchmarks (run them as scripts: ``python benchmarks/NAME.py``)."""
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+
+def median_time(fn, repeats: int, warmup: int = 0) -> float:
+    """Median CPU time of this process over ``repeats`` calls of ``fn``, after ``warmup``
+    untimed calls. CPU time, not wall time: these machines are shared, and waiting for a
+    core must not count (the kernels are single-threaded)."""
+    for _ in range(warmup):
+        fn()
+    times = []
+    for _ in range(repeats):
+        t0 = time.process_time()
+        fn()
+        times.append(time.process_time() - t0)
+    return float(np.median(times))
