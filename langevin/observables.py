@@ -70,14 +70,14 @@ def tc_fraction() -> Series:
 
 
 class VelocityPdf(Observer):
-    """Histogram of velocity components (all components pooled) on [-vmax u, vmax u],
-    u the rms velocity component at the first sample (so the range follows the measured
-    temperature, not the bath's). Per-bin standard errors from ``n_blocks`` contiguous
-    blocks of samples."""
+    """Histogram of velocity components (all components pooled) on [-vmax u, vmax u], u the
+    given ``unit`` or, by default, the rms velocity component at the first sample (so the
+    range follows the measured temperature, not the bath's). Per-bin standard errors from
+    ``n_blocks`` contiguous blocks of samples."""
 
-    def __init__(self, bins: int, vmax: float, n_blocks: int = 16):
+    def __init__(self, bins: int, vmax: float, unit: float | None = None, n_blocks: int = 16):
         self.bins, self.vmax = bins, vmax
-        self.edges = None
+        self.edges = None if unit is None else np.linspace(-vmax * unit, vmax * unit, bins + 1)
         self.counts: list[np.ndarray] = []
         self.sum_v2 = 0.0
         self.n = 0

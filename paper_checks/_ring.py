@@ -1,15 +1,14 @@
 """Runs of the ring shared by the section II checks (Figs. 2-10)."""
 from __future__ import annotations
 
-import json
 import math
 from functools import lru_cache
-from pathlib import Path
 
 import numpy as np
 
 import scenes
-from scenes import sweep as SW
+
+from ._sweep import run_grid
 
 # C(R) on the ring: from well below the mean spacing to a quarter of the ring
 CORRELATION = {"R_min": 0.01, "R_max": 50.0, "points": 30}
@@ -22,40 +21,33 @@ SIZES = {"quick": dict(N=200, r=(1.0, 0.9, 0.7), burn_in=200.0, duration=1000.0)
                       duration=20000.0)}
 
 
-def ring(N, tau, r, dt, burn_in, duration, observe, seed=1, sample_every=None, tc=1e-5):
-    """Run one ring scene (TC model on, as the clustered runs need it) and return its observables."""
-    scene = {"model": "ring", "seed": seed,
-             "params": {"N": N, "L": float(N), "tau": tau, "T_F": 1.0, "r": r, "dt": dt, "tc": tc},
-             "time": {"burn_in": burn_in, "duration": duration,
-                      "sample_every": sample_every or max(dt, duration / 2000)},
-             "observe": observe}
-    return scenes.run(scene)["observables"]
+def ring_scene(N, tau, r, dt, burn_in, duration, observe, seed=1, sample_every=None, tc=1e-5):
+    """One ring scene (TC model on, as the clustered runs need it; samples every duration/2000)."""
+    return {"model": "ring", "seed": seed,
+            "params": {"N": N, "L": float(N), "tau": tau, "T_F": 1.0, "r": r, "dt": dt, "tc": tc},
+            "time": {"burn_in": burn_in, "duration": duration,
+                     "sample_every": sample_every or max(dt, duration / 2000)},
+            "observe": observe}
+
+
+def ring(*args, **kwargs):
+    """Run :func:`ring_scene` and return its observables."""
+    return scenes.run(ring_scene(*args, **kwargs))["observables"]
 
 
 @lru_cache(maxsize=None)
 def grid(size: str, out: str):
     """T_g, W, injected power, d2 and H_M/H_M* on the (tau, r) grid of Figs. 2, 3, 6, 7,
-    run as a sweep (scenes.sweep: a process pool, each point written as it finishes, so an
-    interrupted full-size run goes on where it stopped) in ``out/sweeps/ring_grid_SIZE``."""
+    run as a sweep (:mod:`paper_checks._sweep`) in ``out/sweeps/ring_grid_SIZE``."""
     s = SIZES[size]
-    spec = {"seed": 7,
-            "scene": {"model": "ring",
-                      "params": {"N": s["N"], "L": float(s["N"]), "T_F": 1.0, "dt": 0.01, "tc": 1e-5},
-                      "time": {"burn_in": s["burn_in"], "duration": s["duration"],
-                               "sample_every": s["duration"] / 2000},
-                      "observe": {"T_g": True, "W": True, "injected_power": True,
-                                  "correlation_integral": CORRELATION, "entropy": {"M": 80}}},
-            "axes": {"tau": {"values": list(TAUS), "dt": [DT[t] for t in TAUS]}, "r": list(s["r"])}}
-    sweep = SW.load(spec)
-    folder = Path(out) / "sweeps" / f"ring_grid_{size}"
-    state = SW.run(sweep, folder, bar=False)
-    if state["failed"] or state["left"]:
-        raise RuntimeError(f"sweep {folder}: {state['failed']} points failed, {state['left']} left "
-                           f"(granular sweep --status {folder})")
+    scene = ring_scene(s["N"], TAUS[0], 1.0, DT[TAUS[0]], s["burn_in"], s["duration"],
+                       {"T_g": True, "W": True, "injected_power": True,
+                        "correlation_integral": CORRELATION, "entropy": {"M": 80}}, seed=7)
+    axes = {"tau": {"values": list(TAUS), "dt": [DT[t] for t in TAUS]}, "r": list(s["r"])}
+    sweep, results = run_grid("ring_grid", size, out, scene, axes)
     table = {}
-    for i in range(len(sweep)):
+    for i, o in enumerate(results):
         c = sweep.coords(i)
-        o = json.loads((SW.point_dir(folder, i) / "result.json").read_text())["observables"]
         row = {name: (o[name]["value"], o[name]["stderr"]) for name in ("T_g", "W", "injected_power", "entropy")}
         row["d2"] = d2_with_systematic(o["correlation_integral"])
         row["H_M_star"] = o["entropy"]["H_M_star"]

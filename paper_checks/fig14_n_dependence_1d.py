@@ -4,28 +4,28 @@ from __future__ import annotations
 
 import math
 
-import scenes
 from scenes.output import pyplot, save
 
 from . import Check, Row
+from ._sweep import run_axis
 from .fig12_correlation_1d import bird_scene
 
 TITLE = "T_g, d2 and chi against N, Bird 1D (Fig. 14)"
 
 
 def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, verdict=True):
-    """Run each N; the check: the two largest N agree within 4 combined standard errors
+    """Run each N (as a sweep); the check: the two largest N agree within 4 combined standard errors
     (tau_c* is compared with the imposed tau_c = 0.5: paper, tau_c* >= tau_c). d2 is fitted
     over the same stated range R in [l, 8 l] at every N."""
     plt = pyplot()
 
     check = Check(name, title, size)
     rows = {"T_g": [], "d2": [], "collision_rate": [], "tau_c_measured": []}
-    for N in Ns:
-        res = scenes.run(bird_scene(d, N, 100.0, 0.5, 0.5, l, burn_in, duration, 100, {
-            "T_g": True, "collision_rate": True, "tau_c_measured": True,
-            "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30,
-                                     "fit_min": l, "fit_max": 8 * l}}))["observables"]
+    scene = bird_scene(d, Ns[0], 100.0, 0.5, 0.5, l, burn_in, duration, 100, {
+        "T_g": True, "collision_rate": True, "tau_c_measured": True,
+        "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30,
+                                 "fit_min": l, "fit_max": 8 * l}})
+    for res in run_axis(name, size, out, scene, "N", Ns):
         ci = res["correlation_integral"]
         rows["d2"].append((ci["d2"], ci["d2_stderr"]))
         for k in ("T_g", "collision_rate", "tau_c_measured"):

@@ -4,17 +4,17 @@ from __future__ import annotations
 
 import math
 
-import scenes
 from scenes.output import pyplot, save
 
 from . import Check, Row
+from ._sweep import run_axis
 from .fig12_correlation_1d import bird_scene
 
 TITLE = "T_g, d2, chi and D against r, Bird 1D (Fig. 16)"
 
 
 def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
-    """One run per r. Verdicts on the trends the paper states or shows: from the largest to
+    """One run per r (as a sweep). Verdicts on the trends the paper states or shows: from the largest to
     the smallest r, tau_c* - tau_c shrinks, and T_g and d2 fall (each by > 4 combined se).
     d2 over the stated range [l, 8 l]; D from the MSD (reported; long lags need the full size)."""
     plt = pyplot()
@@ -22,12 +22,12 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
     check = Check(name, title, size)
     keys = ("T_g", "d2", "collision_rate", "tau_c_measured", "D")
     vals = {k: [] for k in keys}
-    for r in rs:
-        res = scenes.run(bird_scene(d, N, 100.0, r, 0.5, l, burn_in, duration, 200, {
-            "T_g": True, "collision_rate": True, "tau_c_measured": True,
-            "D": {"particles": 500, "max_lag": 0.5, "fit_from": 0.5},
-            "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30,
-                                     "fit_min": l, "fit_max": 8 * l}}))["observables"]
+    scene = bird_scene(d, N, 100.0, rs[0], 0.5, l, burn_in, duration, 200, {
+        "T_g": True, "collision_rate": True, "tau_c_measured": True,
+        "D": {"particles": 500, "max_lag": 0.5, "fit_from": 0.5},
+        "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30,
+                                 "fit_min": l, "fit_max": 8 * l}})
+    for res in run_axis(name, size, out, scene, "r", rs):
         ci = res["correlation_integral"]
         vals["d2"].append((ci["d2"], ci["d2_stderr"]))
         for k in ("T_g", "collision_rate", "tau_c_measured", "D"):
