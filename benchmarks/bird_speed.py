@@ -29,7 +29,7 @@ sys.path.insert(0, __file__.rsplit("/benchmarks/", 1)[0])
 from _timing import median_time
 
 from langevin import spatial as S  # noqa: E402
-from langevin.bird import Bird, step_reference  # noqa: E402
+from langevin.bird import Bird, maxwell_limit, step_reference  # noqa: E402
 from langevin.stats import scalar  # noqa: E402
 
 RANGE = {1: 0.4, 2: 0.63, 3: 0.8}
@@ -152,32 +152,42 @@ def stress():
 
 
 def boltzmann_limit(N=2000, tau=1.0, tau_c=0.5, r=0.5, d=2, T_F=1.0):
-    """Error of T_g against the Boltzmann-limit value as dt -> 0, kernel ``maxwell`` with
-    l > L/2 (every particle a candidate: no space, P(candidate) = 1). Each particle starts
-    collisions at rate 1/tau_c and a collision loses (1 - r^2)(g.s)^2/4, <(g.s)^2> = 2 T for
-    uncorrelated partners, so dT/dt = 2 (T_F - T)/tau - (1 - r^2) T/(d tau_c) and
-    T* = T_F / (1 + tau (1 - r^2)/(2 d tau_c)). The bias of finite N is O(1/N)."""
-    T_star = T_F / (1 + tau * (1 - r * r) / (2 * d * tau_c))
+    """Error of T_g and of a2 (the velocity pdf's fourth cumulant) against the Boltzmann-limit
+    values as dt -> 0, kernel ``maxwell`` with l > L/2 (every particle a candidate: no
+    space, P(candidate) = 1). Each particle starts collisions at rate 1/tau_c and a
+    collision loses (1 - r^2)(g.s)^2/4, <(g.s)^2> = 2 T for uncorrelated partners, so
+    dT/dt = 2 (T_F - T)/tau - (1 - r^2) T/(d tau_c) and T* = T_F / (1 + tau (1 - r^2)/(2 d tau_c));
+    a2* from :func:`langevin.bird.maxwell_limit` (exact moment closure). Finite N biases both by O(1/N) (a Gaussian sample's a2 has
+    mean -2/(N d + 2))."""
+    T_star, a2_star = maxwell_limit(tau, tau_c, r, T_F)
     print(f"\nBoltzmann limit: maxwell kernel, d={d}, N={N}, tau={tau}, tau_c={tau_c}, r={r}, "
-          f"l > L/2; T* = {T_star:.6f}\n")
-    print("| dt | T_g | stderr | T_g - T* | run time (s) |")
-    print("|---|---|---|---|---|")
-    dts, errs = [], []
+          f"l > L/2; T* = {T_star:.6f}, a2* = {a2_star:.6f}\n")
+    print("| dt | T_g | stderr | T_g - T* | a2 | stderr | a2 - a2* | run time (s) |")
+    print("|---|---|---|---|---|---|---|---|")
+    dts, errs, a2_errs = [], [], []
     for dt in (0.08, 0.04, 0.02, 0.01, 0.005):
         sim = Bird(d=d, N=N, L=N ** (1 / d), tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c,
                    l=10 * N ** (1 / d), kernel="maxwell", T0=T_star, seed=7)
-        t0 = time.perf_counter()
+        t0 = time.process_time()
         sim.advance(int(round(5.0 / dt)))
         n = max(1, int(round(0.5 / dt)))
-        Tg = [2 * c.kinetic_integral / (N * d * c.time) for c in (sim.advance(n) for _ in range(400))]
-        wall = time.perf_counter() - t0
-        s = scalar(Tg)
+        Tg, a2 = [], []
+        for _ in range(400):
+            c = sim.advance(n)
+            Tg.append(2 * c.kinetic_integral / (N * d * c.time))
+            v2 = np.sum(sim.v * sim.v, axis=1)
+            a2.append(d * np.mean(v2 * v2) / ((d + 2) * np.mean(v2) ** 2) - 1)
+        cpu = time.process_time() - t0
+        s, sa = scalar(Tg), scalar(a2)
         dts.append(dt)
         errs.append(s["value"] - T_star)
-        print(f"| {dt} | {s['value']:.5f} | {s['stderr']:.1e} | {s['value'] - T_star:+.5f} | {wall:.1f} |",
+        a2_errs.append(sa["value"] - a2_star)
+        print(f"| {dt} | {s['value']:.5f} | {s['stderr']:.1e} | {s['value'] - T_star:+.5f} | "
+              f"{sa['value']:.4f} | {sa['stderr']:.1e} | {sa['value'] - a2_star:+.4f} | {cpu:.1f} |",
               flush=True)
     slope = np.polyfit(np.log(dts[:4]), np.log(np.abs(errs[:4])), 1)[0]
-    print(f"\nmeasured order in dt (fit of log |T_g - T*| on the four largest dt): {slope:.2f}")
+    slope_a2 = np.polyfit(np.log(dts[:3]), np.log(np.abs(a2_errs[:3])), 1)[0]
+    print(f"\nmeasured order in dt: T_g {slope:.2f} (four largest dt), a2 {slope_a2:.2f} (three largest dt)")
 
 
 def main():

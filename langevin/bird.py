@@ -86,6 +86,26 @@ def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T
              f"(l is the DSMC cell side; {n}^{d} cells for N = {N} particles is too many)")
 
 
+def maxwell_limit(tau: float, tau_c: float, r: float, T_F: float = 1.0) -> tuple[float, float]:
+    """``(T*, a2*)``: the exact stationary temperature and Sonine coefficient
+    a2 = d<|v|^4>/((d+2)<|v|^2>^2) - 1 of the ``maxwell`` kernel in d = 2 in the Boltzmann
+    limit (N -> infinity, dt -> 0, l > L/2: partners uncorrelated), with the Langevin bath.
+
+    Each particle is in collisions at rate 2/tau_c (initiator and partner), v' = v - alpha (g.s) s
+    with s uniform, alpha = (1+r)/2. The moments close: per collision dM2 = alpha (alpha-1) M2
+    and dM4 = c1 M4 + c2 M2^2 with c1 = 3a^4/4 - 3a^3/2 + 5a^2/2 - 2a, c2 = 3a^4/2 - 3a^3 + 2a^2
+    (averages over s and isotropic v1, v2; tests/test_bird_limit.py derives them with sympy);
+    the bath gives dM2/dt = 2 (d T_F - M2)/tau and dM4/dt = -4 M4/tau + 4 (d+2)(T_F/tau) M2.
+    At r = 1 the Maxwellian (a2 = 0, T* = T_F) is the fixed point.
+    """
+    d, a, nu = 2, 0.5 * (1.0 + r), 2.0 / tau_c
+    c1 = 3 * a ** 4 / 4 - 3 * a ** 3 / 2 + 5 * a ** 2 / 2 - 2 * a
+    c2 = 3 * a ** 4 / 2 - 3 * a ** 3 + 2 * a ** 2
+    M2 = d * T_F / (1.0 + tau * (1.0 - r * r) / (4.0 * tau_c))
+    M4 = (4 * (d + 2) * T_F * M2 / tau + nu * c2 * M2 ** 2) / (4.0 / tau - nu * c1)
+    return M2 / d, d * M4 / ((d + 2) * M2 ** 2) - 1.0
+
+
 class Bird(ParticleModel):
     """The Bird/DSMC process (module docstring; paper section III).
 
