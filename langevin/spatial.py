@@ -267,15 +267,25 @@ def _block_stderr(values: np.ndarray) -> np.ndarray:
 
 
 class CorrelationIntegral(Observer):
-    """C(R) averaged over samples, with block errors, and d2 (:func:`fit_d2`)."""
+    """C(R) averaged over samples, with block errors, and d2 (:func:`fit_d2`).
 
-    def __init__(self, L, R, fit_range=None, R_floor: float = 0.0, n_blocks: int = 16):
+    ``include_self``: count the N pairs i = j too, normalised by N^2, as the paper's eq.
+    (co_fun) does: C_paper = 1/N + (1 - 1/N) C. The constant 1/N flattens log C at small R,
+    so d2 fitted on it is lower than on the pairs i != j (DESIGN.md's definition, the default).
+    """
+
+    def __init__(self, L, R, fit_range=None, R_floor: float = 0.0, n_blocks: int = 16,
+                 include_self: bool = False):
         self.L, self.R, self.fit_range, self.n_blocks = L, np.asarray(R, float), fit_range, n_blocks
         self.R_floor = R_floor
+        self.include_self = include_self
         self.rows: list[np.ndarray] = []
 
     def observe(self, sim, chunk):
-        self.rows.append(correlation_integral(sim.x, self.L, self.R))
+        C = correlation_integral(sim.x, self.L, self.R)
+        if self.include_self:
+            C = 1.0 / sim.N + (1.0 - 1.0 / sim.N) * C
+        self.rows.append(C)
 
     def result(self):
         rows = np.array(self.rows)
@@ -523,7 +533,8 @@ def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
         fit = None if o["fit_min"] is None and o["fit_max"] is None else \
             (o["fit_min"] if o["fit_min"] is not None else R_min, o["fit_max"] if o["fit_max"] is not None else R_max)
         out["correlation_integral"] = CorrelationIntegral(L, log_grid(R_min, R_max, o["points"]), fit,
-                                                          R_floor=getattr(sim, "l", 0.0))
+                                                          R_floor=getattr(sim, "l", 0.0),
+                                                          include_self=o["include_self"])
     if "density_pdf" in observe:
         out["density_pdf"] = DensityPdf(L, observe["density_pdf"]["M"] or _default_M(N), N, n_chunks)
     if "box_temperature" in observe:

@@ -1,14 +1,20 @@
 """Fig. 5: the correlation integral C(R) of the ring, N = 200, tau = 100: clustered
 (r = 0.6, d2 = 0.59) and near elastic (r = 0.99, d2 = 1).
 
-d2 is the slope of ln C against ln R over the detected scaling window (langevin.spatial.fit_d2),
-with tolerance 4 x (block stderr (+) fit-range systematic). The paper's 0.59 is judged only at
-full size: a quick run resolves that d2 < 1, not its second digit. The runs use the TC model
-(tc = 1e-5) where the paper discarded collapsing runs; neither the paper's fit range nor its
-run length is stated.
+C(R) is computed as the paper's eq. (co_fun) defines it, the N pairs i = j included
+(C = 1/N + (1 - 1/N) C_pairs; ``include_self``): the constant 1/N flattens log C at small R,
+and d2 fitted on the pairs i != j alone (DESIGN.md's definition) is higher (0.66 against
+0.60 here); that value is printed too, not judged against the paper's number. d2 is the slope
+of ln C against ln R over the detected scaling window (langevin.spatial.fit_d2), with
+tolerance 4 x (block stderr (+) fit-range systematic). The runs use the TC model (tc = 1e-5)
+where the paper discarded collapsing runs: d2 moves by less than 0.005 for tc from 1e-7 to
+1e-3, and by 0.01 from dt = 0.01 to 0.003 (measured at the quick size).
 """
 from __future__ import annotations
 
+import numpy as np
+
+from langevin.spatial import fit_d2
 from scenes.output import pyplot, save
 
 from . import Check, Row
@@ -23,20 +29,18 @@ def run(size, out):
     check = Check("fig05_correlation_1d", TITLE, size)
     curves = {}
     for name, r, paper in CASES:
-        o = ring(200, 100.0, r, 0.01, 500.0, duration, {"correlation_integral": CORRELATION}, seed=5)
+        o = ring(200, 100.0, r, 0.01, 500.0, duration,
+                 {"correlation_integral": {**CORRELATION, "include_self": True}}, seed=5)
         ci = o["correlation_integral"]
         d2, err, sys = d2_with_systematic(ci)
         tol = tolerance(err, sys)
         curves[name] = (r, ci)
         window = f"fit R in [{ci['fit_range'][0]:.2g}, {ci['fit_range'][1]:.2g}]"
-        if name == "clustered" and size == "quick":
-            check.rows.append(Row(f"d2 {name} (r = {r})", d2, err, "< 1", 1 - d2 > tol,
-                                  f"below 1 by {tol:.2g}: 4 x (stderr (+) systematic {sys:.2g}); {window}"))
-            check.rows.append(Row(f"d2 {name} (r = {r}) against the paper", d2, err, paper, None,
-                                  "judged at full size only"))
-        else:
-            check.rows.append(Row(f"d2 {name} (r = {r})", d2, err, paper, abs(d2 - paper) < tol,
-                                  f"+-{tol:.2g}: 4 x (stderr (+) systematic {sys:.2g}); {window}"))
+        check.rows.append(Row(f"d2 {name} (r = {r}), eq. (co_fun)", d2, err, paper, abs(d2 - paper) < tol,
+                              f"+-{tol:.2g}: 4 x (stderr (+) systematic {sys:.2g}); {window}"))
+        pairs = (np.asarray(ci["C"]) - 1 / 200) / (1 - 1 / 200)      # the pairs i != j alone
+        check.rows.append(Row(f"d2 {name} (r = {r}), pairs i != j", fit_d2(ci["R"], pairs)[0], None,
+                              paper, None, "DESIGN.md's C(R): another quantity than the paper's"))
     check.figure = _plot(curves, out / "fig05_correlation_1d.png")
     return check
 

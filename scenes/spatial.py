@@ -30,6 +30,8 @@ SPATIAL_OBSERVABLES = {
                              "decade of the grid, above l for the bird model)"),
         "fit_max": Param(float, None, low=0, low_open=True,
                          doc="d2 fitted for R <= fit_max (default: detected range)"),
+        "include_self": Param(bool, False, doc="count the pairs i = j as the paper's eq. (co_fun) "
+                                               "does (C = 1/N + (1 - 1/N) C_pairs); default: i != j only"),
     },
     "entropy": {"M": _M},
     "density_pdf": {"M": _M},

@@ -146,3 +146,16 @@ def test_velocity_pdf_at_density_and_snapshot(tmp_path):
     one = S.Snapshot(L, 0.0, 1, 20)
     one.observe(SimpleNamespace(x=sim.x[:, 0], t=0.0), None)
     assert one.result()["particles"].sum() == N
+
+
+def test_correlation_integral_with_the_pairs_i_equal_j_as_eq_co_fun():
+    """include_self counts the N pairs i = j: C = 1/N + (1 - 1/N) C_pairs, exactly."""
+    from types import SimpleNamespace
+
+    from langevin.spatial import CorrelationIntegral, correlation_integral
+    rng = np.random.default_rng(3)
+    x = rng.uniform(0, 50.0, 50)
+    R = np.array([0.1, 1.0, 10.0])
+    obs = CorrelationIntegral(50.0, R, include_self=True)
+    obs.observe(SimpleNamespace(x=x, N=50), None)
+    assert np.allclose(obs.rows[0], 1 / 50 + (1 - 1 / 50) * correlation_integral(x, 50.0, R), rtol=1e-15)
