@@ -30,7 +30,7 @@ from scenes.spec import Param, SceneError, validate_table
 
 from . import _ring_kernels as K
 from .base import Chunk, InelasticCollapse, ParticleModel
-from .thermostats import THERMOSTATS, coefficients, ou_free_flight
+from .thermostats import THERMOSTATS, coefficients, free_flight
 
 PARAMS = {
     "N": Param(int, low=2, doc="number of rods"),
@@ -133,15 +133,7 @@ class Ring(ParticleModel):
         return Chunk(n, n * self.dt, inj, diss, ncoll, tc_elastic=n_tc)
 
     def _advance_free(self, n: int) -> Chunk:
-        if self.thermostat == "langevin" and math.isfinite(self.tau):
-            a, b, Lc = ou_free_flight(self.dt, self.tau, self.T_F)
-        else:  # white noise (velocity diffusion D = T_F/tau) or no bath: exact as well
-            Dv = 0.0 if self.thermostat == "none" or not math.isfinite(self.tau) else self.T_F / self.tau
-            h = self.dt
-            var_x, cov, var_v = 2 * Dv * h ** 3 / 3, Dv * h ** 2, 2 * Dv * h
-            l11 = math.sqrt(var_x)
-            l21 = cov / l11 if l11 > 0 else 0.0
-            a, b, Lc = 1.0, h, np.array([[l11, 0.0], [l21, math.sqrt(max(var_v - l21 ** 2, 0.0))]])
+        a, b, Lc = free_flight(self.thermostat, self.dt, self.tau, self.T_F)
         inj = K.free_chunk(self.x, self.v, n, a, b, Lc[0, 0], Lc[1, 0], Lc[1, 1], self.rng)
         self.t += n * self.dt
         self.steps += n

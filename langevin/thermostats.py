@@ -69,11 +69,28 @@ def ou_free_flight(h: float, tau: float, T_F: float) -> tuple[float, float, np.n
         bracket = tau * (x ** 3 / 3 - x ** 4 / 4 + 7 * x ** 5 / 60)
     else:
         bracket = h - 2 * tau * one_a + 0.5 * tau * one_a2
-    var_x = 2.0 * T_F * tau * bracket
+    return a, tau * one_a, _cholesky2(2.0 * T_F * tau * bracket, cov, var_v)
+
+
+def free_flight(thermostat: str, h: float, tau: float, T_F: float) -> tuple[float, float, np.ndarray]:
+    """``(a, b, L)`` of the exact joint (x, v) transition of a free particle over ``h``, as in
+    :func:`ou_free_flight`, for every thermostat without collisions: ``langevin`` (finite
+    tau), ``white_noise`` (velocity diffusion D = T_F/tau: Var x = 2 D h^3/3, Cov = D h^2,
+    Var v = 2 D h) and ``none`` (ballistic)."""
+    if thermostat == "langevin" and math.isfinite(tau):
+        return ou_free_flight(h, tau, T_F)
+    if thermostat not in ("langevin", "white_noise", "none"):
+        raise ValueError(f"thermostat = {thermostat!r}: free particles take 'langevin', "
+                         "'white_noise' or 'none'")
+    D = T_F / tau if thermostat == "white_noise" else 0.0     # langevin with tau = inf: no bath
+    return 1.0, h, _cholesky2(2 * D * h ** 3 / 3, D * h ** 2, 2 * D * h)
+
+
+def _cholesky2(var_x: float, cov: float, var_v: float) -> np.ndarray:
+    """Lower Cholesky factor of [[var_x, cov], [cov, var_v]] (zero rows where a variance is 0)."""
     l11 = math.sqrt(var_x)
     l21 = cov / l11 if l11 > 0 else 0.0
-    l22 = math.sqrt(max(var_v - l21 ** 2, 0.0))
-    return a, tau * one_a, np.array([[l11, 0.0], [l21, l22]])
+    return np.array([[l11, 0.0], [l21, math.sqrt(max(var_v - l21 ** 2, 0.0))]])
 
 
 @njit(cache=True)

@@ -13,19 +13,11 @@ import scenes
 from scenes.output import pyplot, save
 
 from . import Check, Row
+from ._ring import weighted_slope
 
 TITLE = "Fig. 1: E and W against N in the Du-Li-Kadanoff model (N/L = 100, r = 0.99)"
 SIZES = {"quick": dict(N=(5, 10, 20, 40), duration=20.0),
          "full": dict(N=(5, 10, 20, 30, 40, 50, 60, 70, 80, 90), duration=400.0)}
-
-
-def _slope(N, y, e):
-    """Weighted least-squares slope of ln y against N and its standard error."""
-    w = (y / e) ** 2                  # 1 / Var(ln y)
-    A = np.vstack([np.ones_like(N), N]).T
-    cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    coef = cov @ (A.T @ (w * np.log(y)))
-    return coef[1], np.sqrt(cov[1, 1])
 
 
 def run(size, out):
@@ -42,7 +34,7 @@ def run(size, out):
     E, W = np.array(E), np.array(W)
     check = Check("fig01_kadanoff", TITLE, size)
     for name, arr in (("E", E), ("W", W)):
-        b, eb = _slope(Ns, arr[:, 0], arr[:, 1])
+        b, eb = weighted_slope(Ns, np.log(arr[:, 0]), arr[:, 1] / arr[:, 0])   # Var ln y = (e/y)^2
         check.rows.append(Row(f"d ln {name} / dN", b, eb, "< 0 (exponential decay)", b < -4 * eb,
                               "negative by 4 stderr"))
     check.figure = _plot(Ns, E, W, out / "fig01_kadanoff.png")

@@ -3,7 +3,7 @@ time-series observables, and the run that builds only the observers a scene asks
 from __future__ import annotations
 
 from langevin import observables as O
-from langevin.driver import simulate
+from langevin.driver import chunk_steps, simulate
 
 from .spec import Param, SceneError
 
@@ -62,7 +62,7 @@ def run(scene, progress, sim, extra=None):
     every = sample_every(scene, sim.dt)
     if sim.dt is None:          # event driven: a 'step' is one sampling interval
         sim.dt = every
-    n_steps = max(1, int(round(every / sim.dt)))
+    n_steps = chunk_steps(sim, every)          # the run loop makes chunks of this many steps
     n_chunks = max(1, int(round(scene.time["duration"] / (n_steps * sim.dt))))
     series = {"T_g": O.granular_temperature, "W": O.dissipated_power,
               "injected_power": O.injected_power, "collision_rate": O.collision_rate, "tc_fraction": O.tc_fraction}
