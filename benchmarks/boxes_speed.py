@@ -1,8 +1,8 @@
 """Speed of the boxes package.
 
-1. Gillespie hops/s (Fenwick kernel, one core) for M = 10^2..10^5 and N = 10^3..10^6,
-   against the plain direct method (labelled boxes, O(M) per hop: boxes._kernels.direct_hops)
-   and against the cost of the uniforms a hop draws (the floor).
+1. Gillespie hops/s (one core) of both samplers, O(1) slots and O(log k_max) Fenwick, for
+   M = 10^2..10^5 and N = 10^3..10^6, against the plain direct method (labelled boxes, O(M)
+   per hop: boxes._kernels.direct_hops) and against the cost of the uniforms a hop draws.
 2. Master equation: time against error of the ODE (Radau, BDF; rtol scanned; integrated to
    stationarity) and of the direct stationary solve, against the exact law.
 3. Exact mean-field law: time against N up to 10^6.
@@ -37,34 +37,23 @@ def _uniforms(rng, n):
 
 
 
-def kernel_rate(rates, N, M, hops, repeats):
-    """Hops/s of the Fenwick kernel at stationarity (one warm-up chunk of ``hops``)."""
-    model = boxes.make(rates).bind(N, M)
-    sr = gillespie.separable(model, N, M)
+def kernel_rate(rates, N, M, hops, repeats, sampler):
+    """Hops/s of one sampler's kernel at stationarity (three warm-up blocks of ``hops``)."""
     rng = np.random.default_rng(1)
-    c = gillespie._initial(N, M, rng)
-    capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
-    tree = np.zeros((capmax + 1, 2))
-    acc = [np.zeros(N + 1) for _ in range(4)]
-    state = np.zeros(2, dtype=np.int64)
-    clock = np.zeros(4)
+    run = gillespie.Hopper(rates.bind(N, M), N, M, gillespie._placement(N, M, rng),
+                           rng, sampler)
 
-    def chunk():
-        kmax = int(np.flatnonzero(c)[-1])
-        state[:] = (min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), capmax), kmax)
-        tree[:] = 0.0
-        _kernels.build_tree(c, sr.o, sr.iw, tree, state[0])
-        clock[:] = (0.0, 0.0, float(np.dot(c, sr.o * sr.iw)), float(np.dot(c, sr.kb)))
-        _kernels.hop_chunk(c, tree, state, sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e,
-                           sr.p_in, sr.p_out, sr.use_mu, hops, rng, *acc, clock)
+    def block():
+        run.start()
+        run.advance(hops)
 
     for _ in range(3):  # warm up: compile, and bring the histogram near stationarity
-        chunk()
-    return hops / median_time(chunk, repeats), int(state[1])
+        block()
+    return hops / median_time(block, repeats), run.k_max
 
 
 def direct_rate(rates, N, M, hops, repeats):
-    model = boxes.make(rates).bind(N, M)
+    model = rates.bind(N, M)
     k = np.arange(N + 1.0)
     w_in = np.array([model.w_in(k, Z / M, 1.0, N, M) for Z in range(M + 1)])
     w_out = np.array([model.w_out(k, Z / M, 1.0, N, M) for Z in range(M + 1)])
@@ -130,16 +119,23 @@ def main(argv=None):
     rows = []
     grid = [(N, M) for N in (10 ** 3, 10 ** 4, 10 ** 5, 10 ** 6) for M in (10 ** 2, 10 ** 3, 10 ** 4, 10 ** 5)
             if N >= M]
-    print(f"\n{'rates':<9} {'N':>8} {'M':>7} {'k_max':>6} {'Fenwick hops/s':>15} {'direct hops/s':>14} {'ratio':>8}")
-    for rates in ("unbiased", "biased"):
+    print(f"\n{'rates':<12} {'N':>8} {'M':>7} {'k_max':>6} {'slots hops/s':>13} {'Fenwick hops/s':>15} "
+          f"{'direct hops/s':>14} {'slots/direct':>13}")
+    for rates in ("unbiased", "biased", {"name": "power(0.5)", "rates": "power", "beta": 0.5}):
+        name = rates if isinstance(rates, str) else rates["name"]
+        model = boxes.make(rates) if isinstance(rates, str) else boxes.power(rates["beta"])
         for N, M in grid:
-            fast, kmax = kernel_rate(rates, N, M, hops, repeats)
-            # the reference tabulates W[Z, k]: only where that table is small
-            direct = direct_rate(rates, N, M, max(2000, 2_000_000 // M), repeats) if (M + 1) * (N + 1) <= 2e7 else None
-            rows.append({"rates": rates, "N": N, "M": M, "k_max": kmax, "fenwick_hops_per_s": fast,
-                         "direct_hops_per_s": direct, "ratio": fast / direct if direct else None})
-            print(f"{rates:<9} {N:>8} {M:>7} {kmax:>6} {fast:>15.3g} "
-                  f"{(f'{direct:.3g}' if direct else '-'):>14} {(f'{fast / direct:.3g}' if direct else '-'):>8}")
+            fen, kmax = kernel_rate(model, N, M, hops, repeats, "fenwick")
+            slots = kernel_rate(model, N, M, hops, repeats, "slots")[0] if name != "power(0.5)" else None
+            best = slots or fen
+            # the reference tabulates W[Z, k]: only where that table is small (and no mu)
+            direct = (direct_rate(model, N, M, max(2000, 2_000_000 // M), repeats)
+                      if (M + 1) * (N + 1) <= 2e7 and model.mu_beta is None else None)
+            rows.append({"rates": name, "N": N, "M": M, "k_max": kmax, "slots_hops_per_s": slots,
+                         "fenwick_hops_per_s": fen, "direct_hops_per_s": direct,
+                         "ratio": best / direct if direct else None})
+            print(f"{name:<12} {N:>8} {M:>7} {kmax:>6} {(f'{slots:.3g}' if slots else '-'):>13} {fen:>15.3g} "
+                  f"{(f'{direct:.3g}' if direct else '-'):>14} {(f'{best / direct:.3g}' if direct else '-'):>13}")
     out["gillespie"] = rows
     print("\nmaster equation, biased N=300, M=100 (error: max |P - exact|)")
     wp = master_work_precision(300, 100, "biased", repeats)

@@ -7,9 +7,11 @@ are separable: for ``k >= 1``
 
     W_out(k) = pout[Z] mu^p_out o[k],   W_in(k) = pin[Z] mu^p_in iw[k],   W_in(0) = e[Z] mu^p_e,
 
-with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Classes are sampled
-from a Fenwick tree over ``k`` holding ``(c[k] o[k], c[k] iw[k])``: O(log k_max) per hop,
-independent of the number of boxes ``M``.
+with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Two samplers, both
+independent of the number of boxes ``M``: ``hop_chunk`` draws classes from a Fenwick tree
+over ``k`` holding ``(c[k] o[k], c[k] iw[k])``, O(log k_max) per hop, for any such rates;
+``hop_chunk_slots`` keeps labelled boxes and draws in O(1) when o and iw are constant or
+linear in k.
 
 Averages are accumulated lazily: a class's running sum is brought up to date only when its
 count changes, with two clocks: hops (the jump chain) and time (each state weighted by its
@@ -70,6 +72,8 @@ def _move(tree, cap, a, da0, da1, b, db0, db1):
             j += j & -j
     d0 = da0 + db0
     d1 = da1 + db1
+    if d0 == 0.0 and d1 == 0.0:  # e.g. constant rates: the rest of the path is unchanged
+        return
     while i <= cap:
         tree[i, 0] += d0
         tree[i, 1] += d1
@@ -78,7 +82,46 @@ def _move(tree, cap, a, da0, da1, b, db0, db1):
 
 @njit(cache=True)
 def _powmu(mu, p):
-    return 1.0 if p == 0.0 else mu ** p
+    if p == 0.0:
+        return 1.0
+    return mu if p == 1.0 else mu ** p
+
+
+@njit(cache=True)
+def _recount(c, k, l, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t):
+    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Each
+    class's running sums are brought up to the clocks (H, T) before its count changes.
+    Returns the updated (S_oi, S_mu)."""
+    for j in range(4):
+        if j == 0:
+            cls, d = k, -1
+        elif j == 1:
+            cls, d = k - 1, 1
+        elif j == 2:
+            cls, d = l, -1
+        else:
+            cls, d = l + 1, 1
+        acc_h[cls] += c[cls] * (H - stamp_h[cls])
+        acc_t[cls] += c[cls] * (T - stamp_t[cls])
+        stamp_h[cls] = H
+        stamp_t[cls] = T
+        c[cls] += d
+        if cls >= 1:
+            S_oi += d * o[cls] * iw[cls]
+            S_mu += d * kb[cls]
+    return S_oi, S_mu
+
+
+@njit(cache=True)
+def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
+    """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
+    the empty and the occupied boxes, from the sums So = sum c o, Si = sum c iw."""
+    mu = 1.0 / S_mu if use_mu else 1.0
+    a_in = pin_tab[Z] * _powmu(mu, p_in)
+    a_out = pout_tab[Z] * _powmu(mu, p_out)
+    w_empty = e_tab[Z] * _powmu(mu, p_e) * Z
+    w_occ = a_in * Si
+    return a_out * (So * (w_empty + w_occ) - a_in * S_oi), w_empty, w_occ, a_in
 
 
 @njit(cache=True)
@@ -99,15 +142,9 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
     S_oi = clock[2]
     S_mu = clock[3]
     for _ in range(hops):
-        Z = c[0]
-        mu = 1.0 / S_mu if use_mu else 1.0
         So = tree[cap, 0]
-        Si = tree[cap, 1]
-        a_in = pin_tab[Z] * _powmu(mu, p_in)
-        a_out = pout_tab[Z] * _powmu(mu, p_out)
-        w_empty = e_tab[Z] * _powmu(mu, p_e) * Z
-        w_occ = a_in * Si
-        lam = a_out * (So * (w_empty + w_occ) - a_in * S_oi)
+        lam, w_empty, w_occ, a_in = _hop_rate(c[0], So, tree[cap, 1], S_oi, S_mu, e_tab, pin_tab,
+                                              pout_tab, p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             clock[0] = H
             clock[1] = T
@@ -134,25 +171,8 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
             continue
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths
-        for j in range(4):
-            if j == 0:
-                cls, d = k, -1
-            elif j == 1:
-                cls, d = k - 1, 1
-            elif j == 2:
-                cls, d = l, -1
-            else:
-                cls, d = l + 1, 1
-            acc_h[cls] += c[cls] * (H - stamp_h[cls])
-            acc_t[cls] += c[cls] * (T - stamp_t[cls])
-            stamp_h[cls] = H
-            stamp_t[cls] = T
-            c[cls] += d
-            if cls > kmax:
-                kmax = cls
-            if cls >= 1:
-                S_oi += d * o[cls] * iw[cls]
-                S_mu += d * kb[cls]
+        kmax = max(kmax, l + 1)
+        S_oi, S_mu = _recount(c, k, l, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t)
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
@@ -169,6 +189,86 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
     state[0] = cap
     state[1] = kmax
     return 0
+
+
+@njit(cache=True)
+def _swap(perm, pos, a, b):
+    """Exchange the places of boxes a and b in ``perm`` (``pos`` its inverse)."""
+    pa, pb = pos[a], pos[b]
+    perm[pa], perm[pb] = b, a
+    pos[a], pos[b] = pb, pa
+
+
+@njit(cache=True)
+def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, o, iw, kb, e_tab,
+                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rng,
+                    acc_h, acc_t, stamp_h, stamp_t, clock, state):
+    """Advance ``hops`` hops in place, O(1) per hop, for rates whose m-dependence on m >= 1
+    is constant or linear: W_out(m) = g o1 m (``linear_out``) or g o1, and likewise W_in.
+
+    Labelled state: ``n[b]`` particles in box b, ``slot[p]`` the box of particle p (kept
+    when ``linear_out``), ``perm`` the boxes with the ``Z = c[0]`` empty ones first
+    (``pos`` its inverse). A departure box is drawn with weight n_i as the box of a
+    uniform particle, or uniformly among the occupied boxes; a landing box likewise, or
+    uniformly among the empty ones; j == i is rejected. The sums So, Si of the Fenwick
+    kernel follow exactly from Z and N. Linear landing needs linear departure (the
+    departing particle must be known). ``clock``, ``state`` as in
+    :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
+    """
+    M = n.size
+    N = slot.size
+    kmax = state[1]
+    H = clock[0]
+    T = clock[1]
+    S_oi = clock[2]
+    S_mu = clock[3]
+    lam = 1.0
+    for _ in range(hops):
+        Z = c[0]
+        So = o1 * (N if linear_out else M - Z)
+        Si = iw1 * (N if linear_in else M - Z)
+        lam, w_empty, w_occ, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab,
+                                              p_e, p_in, p_out, use_mu)
+        if not lam > 0.0:
+            break
+        while True:
+            if linear_out:
+                part = int(rng.random() * N)
+                i = slot[part]
+            else:
+                i = perm[Z + int(rng.random() * (M - Z))]
+            u = rng.random() * (w_empty + w_occ)
+            if u < w_empty:
+                j = perm[int(rng.random() * Z)]
+            elif linear_in:
+                j = slot[int(rng.random() * N)]
+            else:
+                j = perm[Z + int(rng.random() * (M - Z))]
+            if j != i:
+                break
+        H += 1.0
+        T += 1.0 / lam
+        k = n[i]
+        m = n[j]
+        n[i] = k - 1
+        n[j] = m + 1
+        if linear_out:
+            slot[part] = j
+        if k == 1:  # box i empties: it joins the empty block at its end
+            _swap(perm, pos, i, perm[Z])
+            Z += 1
+        if m == 0:  # box j fills: it leaves the empty block at its end
+            _swap(perm, pos, j, perm[Z - 1])
+        if m == k - 1:
+            continue
+        kmax = max(kmax, m + 1)
+        S_oi, S_mu = _recount(c, k, m, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t)
+    clock[0] = H
+    clock[1] = T
+    clock[2] = S_oi
+    clock[3] = S_mu
+    state[1] = kmax
+    return 0 if lam > 0.0 else -1
 
 
 @njit(cache=True)

@@ -133,13 +133,135 @@ def _stderr(rows: np.ndarray) -> np.ndarray:
 
 def _initial(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
     """Occupancy histogram of N particles placed independently and uniformly in M boxes."""
-    n = rng.multinomial(N, np.full(M, 1.0 / M))
-    return np.bincount(n, minlength=N + 1).astype(np.int64)
+    return np.bincount(_placement(N, M, rng), minlength=N + 1).astype(np.int64)
+
+
+def _placement(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
+    """Occupancies ``n[b]`` of N particles placed independently and uniformly in M boxes."""
+    return rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
+
+
+def _shape(w: np.ndarray) -> str | None:
+    """``"constant"`` or ``"linear"`` when ``w[k] = w[1]`` or ``w[k] = k w[1]`` for k >= 1."""
+    k = np.arange(w.size)
+    if np.allclose(w[1:], w[1], rtol=1e-12, atol=0):
+        return "constant"
+    if np.allclose(w[1:], k[1:] * w[1], rtol=1e-12, atol=0):
+        return "linear"
+    return None
+
+
+def _shapes(sr: SeparableRates) -> tuple[str | None, str | None]:
+    """Shapes of W_out and W_in on m >= 1. W_in(N) never acts (a box holding every particle
+    has no other box to receive from), so it is left out."""
+    return _shape(sr.o), _shape(sr.iw[:-1]) if sr.iw.size > 2 else "constant"
+
+
+SAMPLERS = ("auto", "slots", "fenwick")
+
+
+def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
+    """The sampler used for rates ``sr``: ``"slots"`` (O(1) per hop) when W_out is linear in
+    m, or W_out and W_in both constant, on m >= 1 (the unbiased and biased models);
+    ``"fenwick"`` (O(log k_max)) for any separable rates. ``"auto"`` takes the first."""
+    if sampler not in SAMPLERS:
+        raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
+    out, into = _shapes(sr)
+    fits = out == "linear" and into is not None or out == into == "constant"
+    if sampler == "slots" and not fits:
+        raise ValueError(f"sampler = 'slots' needs W_out linear in m, or W_out and W_in both "
+                         f"constant, for m >= 1; these rates have W_out {out or 'neither'}, "
+                         f"W_in {into or 'neither'}: use 'fenwick' or 'auto'")
+    if sampler == "auto":
+        return "slots" if fits else "fenwick"
+    return sampler
+
+
+class Hopper:
+    """The state of one Gillespie run and the kernel that advances it.
+
+    ``c[k]``: boxes holding k particles; with ``sampler = "slots"`` also the labelled
+    boxes (``n``, the box of every particle, the empty boxes first in ``perm``).
+    :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
+    :meth:`averages` closes the block.
+    """
+
+    def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
+                 rng: np.random.Generator, sampler: str = "auto"):
+        self.model, self.N, self.M, self.rng = model, N, M, rng
+        self.n = n
+        self.c = c = np.bincount(n, minlength=N + 1).astype(np.int64)
+        self.sr = sr = separable(model, N, M)
+        self.sampler = sampler_for(sr, sampler)
+        if self.sampler == "slots":  # int32: the random reads of slot set the cost at large N
+            self.n = n.astype(np.int32)
+            self.slot = np.repeat(np.arange(M, dtype=np.int32), n)
+            self.perm = np.argsort(n > 0, kind="stable").astype(np.int32)
+            self.pos = np.empty(M, dtype=np.int32)
+            self.pos[self.perm] = np.arange(M, dtype=np.int32)
+            self.linear = tuple(s == "linear" for s in _shapes(sr))
+            if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
+                sr.iw[N] = sr.iw[1] * (N if self.linear[1] else 1)
+        self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
+        self.tree = np.zeros((self.capmax + 1, 2))
+        self.acc_h, self.acc_t = np.zeros(N + 1), np.zeros(N + 1)
+        self.stamp_h, self.stamp_t = np.zeros(N + 1), np.zeros(N + 1)
+        self.state = np.zeros(2, dtype=np.int64)
+        self.clock = np.zeros(4)
+        self.oi = sr.o * sr.iw
+        self.touched = int(np.flatnonzero(c)[-1])  # classes above were never occupied
+
+    @property
+    def k_max(self) -> int:
+        """The largest occupancy seen in the current block."""
+        return int(self.state[1])
+
+    def start(self):
+        """Open a block: O(k_max), only the classes and tree rows ever written are reset."""
+        c, sr = self.c, self.sr
+        kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
+        cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
+        self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
+        self.state[:] = (cap, kmax)
+        if self.sampler == "fenwick":
+            _kernels.build_tree(c, sr.o, sr.iw, self.tree, cap)
+        used = slice(0, kmax + 1)
+        self.clock[:] = (0.0, 0.0, float(np.dot(c[used], self.oi[used])),
+                         float(np.dot(c[used], sr.kb[used])))
+        for a in (self.acc_h, self.acc_t, self.stamp_h, self.stamp_t):
+            a[: self.touched + 2] = 0.0
+
+    def advance(self, hops: int):
+        """Run ``hops`` hops."""
+        sr = self.sr
+        sums = (self.acc_h, self.acc_t, self.stamp_h, self.stamp_t, self.clock)
+        if self.sampler == "slots":
+            code = _kernels.hop_chunk_slots(
+                self.c, self.n, self.slot, self.perm, self.pos, *self.linear, sr.o[1], sr.iw[1],
+                sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
+                hops, self.rng, *sums, self.state)
+        else:
+            code = _kernels.hop_chunk(self.c, self.tree, self.state, sr.o, sr.iw, sr.kb, sr.e,
+                                      sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
+                                      hops, self.rng, *sums)
+        self.touched = max(self.touched, self.k_max)
+        if code < 0:
+            raise RateError(f"rates {self.model.name!r}: the total hop rate vanished (absorbing "
+                            f"state with {self.c[0]} empty boxes)")
+
+    def averages(self) -> tuple[np.ndarray, np.ndarray, float, float]:
+        """Close the block: ``(sum_h, sum_t, hops, time)``, the box counts of the classes
+        0..k_max summed over hops and integrated over the mean time."""
+        _kernels.flush(self.c, self.k_max, self.acc_h, self.acc_t, self.stamp_h, self.stamp_t,
+                       self.clock)
+        top = self.k_max + 1
+        return self.acc_h[:top].copy(), self.acc_t[:top].copy(), self.clock[0], self.clock[1]
 
 
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
              burn_in: float = 0.1, chunks: int = 64, snapshots: bool = False,
-             rng: np.random.Generator | int | None = None, progress=None) -> GillespieResult:
+             rng: np.random.Generator | int | None = None, progress=None,
+             sampler: str = "auto") -> GillespieResult:
     """Simulate ``hops`` hops of N particles in M boxes and average f_M(m).
 
     Parameters
@@ -160,8 +282,11 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     progress : scenes.progress.Progress, optional
         Updated after every chunk; when ``progress.stop`` is set the run ends early and
         the averages cover the chunks done.
-
-    Cost per hop is O(log k_max) (k_max the largest occupancy), independent of M.
+    sampler : {"auto", "fenwick", "slots"}
+        How a hop's boxes are drawn (:func:`sampler_for`): ``"slots"`` keeps the labelled
+        boxes and draws in O(1) per hop (W_out linear in m, or both rates constant);
+        ``"fenwick"`` keeps only the occupancy histogram and draws in O(log k_max), k_max
+        the largest occupancy, for any separable rates. Both are exact, and independent of M.
     """
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:
@@ -170,69 +295,40 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         raise ValueError(f"burn_in = {burn_in!r}: must be in [0, 10] (fraction of hops)")
     if hops < chunks:
         raise ValueError(f"hops = {hops}: must be >= chunks = {chunks}")
+    if sampler not in SAMPLERS:
+        raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     model = make(rates, beta).bind(N, M)
     rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     m = np.arange(N + 1)
-    c = _initial(N, M, rng)
+    n = _placement(N, M, rng)
+    c = np.bincount(n, minlength=N + 1).astype(np.int64)
     if M == 1:  # no hop is possible: the state is frozen
         f = c / M
         z = np.zeros(N + 1)
         rows = np.tile(f, (chunks, 1))
         return GillespieResult(N, M, 0, m, f, f.copy(), z, z.copy(), rows, rows.copy(),
                                np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [])
-    sr = separable(model, N, M)
-    capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
-    tree = np.zeros((capmax + 1, 2))
-    acc_h, acc_t = np.zeros(N + 1), np.zeros(N + 1)
-    stamp_h, stamp_t = np.zeros(N + 1), np.zeros(N + 1)
-    state = np.zeros(2, dtype=np.int64)
-    clock = np.zeros(4)
-
-    oi = sr.o * sr.iw
-    touched = [int(np.flatnonzero(c)[-1])]  # classes above this hold no box and were never touched
-
-    def start():
-        # only classes 0..touched and tree rows 1..cap were written: reset those (O(k_max), not O(N))
-        kmax = int(np.flatnonzero(c[: touched[0] + 1])[-1])
-        cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), capmax)
-        tree[: max(cap, int(state[0])) + 1] = 0.0
-        state[:] = (cap, kmax)
-        _kernels.build_tree(c, sr.o, sr.iw, tree, cap)
-        used = slice(0, kmax + 1)
-        clock[:] = (0.0, 0.0, float(np.dot(c[used], oi[used])), float(np.dot(c[used], sr.kb[used])))
-        for a in (acc_h, acc_t, stamp_h, stamp_t):
-            a[: touched[0] + 2] = 0.0
-
-    def advance(n):
-        code = _kernels.hop_chunk(c, tree, state, sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout,
-                                  sr.p_e, sr.p_in, sr.p_out, sr.use_mu, n, rng,
-                                  acc_h, acc_t, stamp_h, stamp_t, clock)
-        touched[0] = max(touched[0], int(state[1]))
-        if code < 0:
-            raise RateError(f"rates {model.name!r}: the total hop rate vanished (absorbing "
-                            f"state with {c[0]} empty boxes)")
-
+    run = Hopper(model, N, M, n, rng, sampler)
+    c = run.c
     if progress is not None:
         progress.total = float(hops)
         progress.label = f"boxes gillespie N={N} M={M}"
     n_burn = int(burn_in * hops)
     done = 0
     while done < n_burn:
-        start()
+        run.start()
         step = min(n_burn - done, max(hops // chunks, 1))
-        advance(step)
+        run.advance(step)
         done += step
     per = hops // chunks
     rows_h, rows_t, trace, snaps, durations = [], [], [], [], []
     for j in range(chunks):
-        start()
-        n = per + (1 if j < hops % chunks else 0)
-        advance(n)
-        _kernels.flush(c, int(state[1]), acc_h, acc_t, stamp_h, stamp_t, clock)
-        top = int(state[1]) + 1  # classes above k_max were never occupied
-        rows_h.append(acc_h[:top] / (clock[0] * M))
-        rows_t.append(acc_t[:top] / (clock[1] * M))
-        durations.append(clock[1])
+        run.start()
+        run.advance(per + (1 if j < hops % chunks else 0))
+        acc_h, acc_t, H, T = run.averages()
+        rows_h.append(acc_h / (H * M))
+        rows_t.append(acc_t / (T * M))
+        durations.append(T)
         trace.append(c[0] / M)
         if snapshots:
             snaps.append(c.copy())

@@ -5,58 +5,61 @@ beside the biased model's own law at lambda = 3."""
 from __future__ import annotations
 
 import boxes
-import scenes
 from scenes.output import pyplot, save
 
 from . import Check, Row
+from ._ring import box_runs, tolerance
 
 TITLE = "Fit of the clustered ring's f_M(m) by the biased/power models (sec. IV, Fig. 9)"
+
+
+def _window_fit(m, f, se, lo, hi):
+    """Biased-law fit over lo <= m <= hi: ``(alpha, stderr)``."""
+    keep = m <= hi
+    fb = boxes.fit(m[keep], f[keep], "biased", stderr=se[keep], m_min=lo)
+    return fb.alpha, fb.stderr["alpha"]
 
 
 def run(size, out):
     plt = pyplot()
 
     N, M = 300, 100
-    duration = 100.0 if size == "quick" else 5000.0
-    scene = {"model": "ring", "seed": 5,
-             "params": {"N": N, "tau": 100.0, "r": 0.7, "dt": 0.01, "tc": 1e-5},
-             "time": {"burn_in": duration / 10, "duration": duration},
-             "observe": {"density_pdf": {"M": M}}}
-    f = scenes.run(scene)["observables"]["density_pdf"]
-    m = f["m"].astype(float)
+    f = box_runs(size)["clustered"]  # the run of Fig. 9 (duration 2000 quick, 40000 full)
+    m, se = f["m"].astype(float), f["f_err"]
     check = Check("sec4_fit_ring", TITLE, size)
-    verdict = size == "full"  # the quick run is far too short for the clusters to equilibrate
-    why = "" if verdict else "not judged at quick size; "
-    fb = boxes.fit(m, f["f"], "biased", stderr=f["stderr"], N=N, M=M)
-    tol = 0.01 + 3 * fb.stderr["alpha"]
-    check.rows.append(Row("alpha, ring f_M fitted by A e^-alpha m / m", fb.alpha, fb.stderr["alpha"], 0.14,
-                          bool(abs(fb.alpha - 0.14) <= tol) if verdict else None,
-                          why + "+-0.01 (paper's last digit) + 3 se"))
+    # the 1/m law holds above a few particles: fit where Fig. 9 measures c, 3 <= m <= 20, with
+    # the fit-range systematic from the window's two halves
+    alpha, err = _window_fit(m, f["f"], se, 3, 20)
+    sys = abs(_window_fit(m, f["f"], se, 3, 11)[0] - _window_fit(m, f["f"], se, 11, 20)[0]) / 2
+    tol = tolerance(err, sys)
+    check.rows.append(Row("alpha, ring f_M fitted by A e^-alpha m / m, 3 <= m <= 20", alpha, err, 0.14,
+                          bool(abs(alpha - 0.14) <= tol),
+                          f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"))
+    fb = boxes.fit(m, f["f"], "biased", stderr=se, N=N, M=M)
     check.rows.append(Row("alpha of the biased model's law at lambda = 3", fb.alpha_model, 0.0, 0.14,
                           bool(abs(fb.alpha_model - 0.14) <= 0.01), "+-0.01 (paper's last digit)"))
-    ft = boxes.fit(m, f["f"], "biased", stderr=f["stderr"], m_min=5)
-    check.rows.append(Row("alpha, same fit over m >= 5 only", ft.alpha, ft.stderr["alpha"], 0.14, None,
-                          "for information: the decay of the tail"))
-    fp = boxes.fit(m, f["f"], "power", stderr=f["stderr"])
+    check.rows.append(Row("alpha, same fit over all m >= 1", fb.alpha, fb.stderr["alpha"], 0.14, None,
+                          f"for information: chi2/dof = {fb.chi2 / max(fb.dof, 1):.3g}, the 1/m form "
+                          "fails at small m"))
+    fp = boxes.fit(m, f["f"], "power", stderr=se)
     check.rows.append(Row("beta, ring f_M fitted by A e^-alpha m / m^beta", fp.beta, fp.stderr["beta"], 1.0,
                           None, "paper: 1/m (eq. inel); no error given"))
-    check.rows.append(Row("chi2/dof of the biased fit", fb.chi2 / max(fb.dof, 1), None, "~1", None,
-                          "no paper number"))
     fig, ax = plt.subplots(figsize=(6, 4.2))
     ok = f["f"] > 0
-    ax.errorbar(m[ok], f["f"][ok], yerr=f["stderr"][ok], fmt="o", ms=3, capsize=1.5,
+    ax.errorbar(m[ok], f["f"][ok], yerr=se[ok], fmt="o", ms=3, capsize=1.5,
                 label="ring tau=100, r=0.7")
     law = boxes.stationary("biased", N, M)
     keep = law.P > 1e-8
     ax.semilogy(law.m[keep], law.P[keep], "k-", lw=1, label="biased model, lambda=3")
-    ax.semilogy(m[1:], fb.curve[1:], "r--", lw=1, label=f"fit e^-{fb.alpha:.3f} m / m")
+    ax.semilogy(m[1:], fb.curve[1:], "r:", lw=1, label=f"fit over m >= 1: e^-{fb.alpha:.3f} m / m")
     ax.set_yscale("log")
     ax.set_xlabel("m")
     ax.set_ylabel("f_M(m)")
-    ax.set_title(f"ring N={N}, M={M}, duration {duration:g} [{size}]", fontsize=9)
+    ax.set_title(f"ring N={N}, M={M}, tau=100, r=0.7 (the run of Fig. 9) [{size}]", fontsize=9)
     ax.legend(fontsize=8)
     check.figure = save(fig, out / "sec4_fit_ring.png")
     check.notes = ("the biased model's law at lambda = 3 (no free parameter) follows the ring's f_M "
                    "over three decades; a weighted fit of e^-alpha m / m over all m >= 1 is dominated "
-                   "by small m, where the 1/m form does not hold (chi2/dof >> 1)")
+                   "by small m, where the 1/m form does not hold (chi2/dof >> 1), so alpha is judged "
+                   "over the window of Fig. 9")
     return check

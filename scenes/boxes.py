@@ -8,6 +8,7 @@
     method = "gillespie"    # "gillespie" | "master" | "exact"
     hops = 10000000
     average = "hop"         # "hop" | "time"
+    sampler = "auto"        # gillespie: "auto" | "slots" | "fenwick"
     [observe]
     density_pdf = true
     P0 = true
@@ -54,6 +55,9 @@ PARAMS = {
     "t_max": Param(float, 0.0, low=0.0, doc="master: 0 = direct stationary solve; > 0 = integrate to t_max (hops per box)"),
     "law": Param(str, "mean_field", choices=("mean_field", "finite"),
                  doc="exact: mean-field (M -> infinity) law or the finite system's"),
+    "sampler": Param(str, "auto", choices=boxes.gillespie.SAMPLERS,
+                     doc="gillespie: 'slots' O(1) per hop (W_out linear in m, or both rates "
+                         "constant), 'fenwick' O(log k_max) for any separable rates, 'auto' the first that applies"),
 }
 
 OBSERVABLES = {
@@ -67,7 +71,8 @@ def _check(params):
     try:
         model = boxes.make(params["rates"], params["beta"]).bind(params["N"], params["M"])
         if params["method"] == "gillespie":
-            boxes.gillespie.separable(model, params["N"], params["M"])
+            sr = boxes.gillespie.separable(model, params["N"], params["M"])
+            boxes.gillespie.sampler_for(sr, params["sampler"])
     except RateError as err:
         raise SceneError(f"params.rates = {params['rates']!r}: {err}") from None
     except ValueError as err:
@@ -83,7 +88,7 @@ def _law(scene, progress):
     if p["method"] == "gillespie":
         rng = np.random.default_rng(scene.seed_sequence().spawn(1)[0])
         res = boxes.simulate(p["rates"], N, M, p["hops"], beta=beta, burn_in=p["burn_in"],
-                             rng=rng, progress=progress)
+                             rng=rng, progress=progress, sampler=p["sampler"])
         P, se = res.f(avg)
         return P, se
     progress.total, progress.label = 1.0, f"boxes {p['method']} N={N} M={M}"

@@ -6,17 +6,36 @@ import boxes
 from boxes import _kernels, gillespie
 
 
-@pytest.mark.parametrize("rates, beta, N, M, seed", [
-    ("unbiased", None, 6, 3, 11), ("biased", None, 8, 4, 12), ("power", 0.5, 8, 4, 13),
-    ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14)])
+@pytest.mark.parametrize("rates, beta, N, M, seed, sampler", [
+    ("unbiased", None, 6, 3, 11, "slots"), ("unbiased", None, 6, 3, 11, "fenwick"),
+    ("biased", None, 8, 4, 12, "slots"), ("biased", None, 8, 4, 12, "fenwick"),
+    ({"W_in": "1/M", "W_out": "m/N"}, None, 7, 4, 15, "slots"), ("power", 1.0, 8, 4, 16, "slots"),
+    ("power", 0.5, 8, 4, 13, "fenwick"),
+    ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
+     "fenwick")])
 @pytest.mark.parametrize("average", ["hop", "time"])
-def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, average):
+def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
-    (Bonferroni over the bins)."""
-    sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed)
+    (Bonferroni over the bins), for both samplers where both apply."""
+    sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
     assert a["passed"], a
+
+
+@pytest.mark.parametrize("rates, beta, expected", [
+    ("unbiased", None, "slots"), ("biased", None, "slots"), ("power", 0.5, "fenwick"),
+    ("power", 1.0, "slots"),
+    ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}, None, "fenwick")])
+def test_sampler_choice(rates, beta, expected):
+    """O(1) slots exactly where they apply: W_out linear in m, or both rates constant."""
+    sr = gillespie.separable(boxes.make(rates, beta).bind(20, 5), 20, 5)
+    assert gillespie.sampler_for(sr) == expected
+    if expected == "fenwick":
+        with pytest.raises(ValueError, match="sampler = 'slots' needs W_out linear"):
+            gillespie.sampler_for(sr, "slots")
+    with pytest.raises(ValueError, match="sampler = 'direct': must be one of auto, slots, fenwick"):
+        boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
 
 
 def test_hop_and_time_averages_differ_as_derived():
