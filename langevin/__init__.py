@@ -1,8 +1,10 @@
 """The shared particle backend: thermostats, collision rules, the ring, Kadanoff and Bird
-models, and the observables of the paper computed from particle states."""
+models, the observables of the paper computed from particle states, and the exact
+Boltzmann-limit law of the driven Maxwell gas they are measured against."""
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .bird import Bird
+from .boltzmann import stationary_pdf
 from .kadanoff import Kadanoff
 from .ring import Ring
 
-__all__ = ["Bird", "Chunk", "InelasticCollapse", "Kadanoff", "ParticleModel", "Ring"]
+__all__ = ["Bird", "Chunk", "InelasticCollapse", "Kadanoff", "ParticleModel", "Ring", "stationary_pdf"]

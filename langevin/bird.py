@@ -96,7 +96,8 @@ def maxwell_limit(tau: float, tau_c: float, r: float, T_F: float = 1.0) -> tuple
     and dM4 = c1 M4 + c2 M2^2 with c1 = 3a^4/4 - 3a^3/2 + 5a^2/2 - 2a, c2 = 3a^4/2 - 3a^3 + 2a^2
     (averages over s and isotropic v1, v2; tests/test_bird_limit.py derives them with sympy);
     the bath gives dM2/dt = 2 (d T_F - M2)/tau and dM4/dt = -4 M4/tau + 4 (d+2)(T_F/tau) M2.
-    At r = 1 the Maxwellian (a2 = 0, T* = T_F) is the fixed point.
+    At r = 1 the Maxwellian (a2 = 0, T* = T_F) is the fixed point. The whole law, in any d:
+    :func:`langevin.boltzmann.stationary_pdf`.
     """
     d, a, nu = 2, 0.5 * (1.0 + r), 2.0 / tau_c
     c1 = 3 * a ** 4 / 4 - 3 * a ** 3 / 2 + 5 * a ** 2 / 2 - 2 * a
