@@ -15,7 +15,9 @@ samples (:func:`langevin.stats.block_means`):
 * f_M(m) (:class:`DensityPdf`): the fraction of the M boxes holding m particles;
   Poisson(N/M) in a homogeneous gas (binomial exactly).
 * T_M(m) (:func:`box_temperature`): (1/(m d)) sum_{j in box} |v_j - <v>_box|^2, averaged
-  over boxes holding m particles (paper's T_M, per degree of freedom).
+  over boxes holding m particles (paper's T_M, per degree of freedom), and about zero
+  (``T_zero``: the variances eq. (numerica) mixes; this reading gives the paper's exponents
+  in Figs. 10, 23, 24).
 * :func:`neighbour_counts`: the velocity pdf restricted to particles with m others within
   radius R (paper Fig. 20).
 * :func:`sonine_a2` a2 = d <|v|^4> / ((d+2) <|v|^2>^2) - 1, 0 for a Maxwellian.
@@ -185,17 +187,30 @@ def density_pdf_uniform(N: int, M: int, m) -> tuple[np.ndarray, np.ndarray]:
     return binom.pmf(m, N, 1.0 / M), poisson.pmf(m, N / M)
 
 
-def box_temperature(x, v, L: float, M: int) -> tuple[np.ndarray, np.ndarray]:
-    """Per occupied box: (m, T) with T = (1/(m d)) sum |v_j - <v>_box|^2 (paper's T_M;
-    its expectation for independent velocities of variance T_g is T_g (m-1)/m)."""
+BOX_MEANS = ("box", "zero")
+
+
+def box_temperature(x, v, L: float, M: int, about: str = "box") -> tuple[np.ndarray, np.ndarray]:
+    """Per occupied box: (m, T_M).
+
+    ``about = "box"``: T = (1/(m d)) sum |v_j - <v>_box|^2, the paper's formula read with
+    <v>_m the box's own mean (its expectation for independent velocities of variance T_g is
+    T_g (m-1)/m); ``"zero"``: T = (1/(m d)) sum |v_j|^2, the variance of the zero-mean
+    Gaussians that eq. (numerica) mixes (<v>_m read as the mean over all boxes holding m,
+    zero by symmetry; unbiased, m = 1 included).
+    """
+    if about not in BOX_MEANS:
+        raise ValueError(f"about = {about!r}: must be one of {', '.join(BOX_MEANS)}")
     v = as_points(v)
     idx = box_index(x, L, M)
     m = np.bincount(idx, minlength=M)
     s2 = np.bincount(idx, weights=(v * v).sum(axis=1), minlength=M)
+    occ = m > 0
+    if about == "zero":
+        return m[occ], s2[occ] / (m[occ] * v.shape[1])
     s1 = np.zeros((M, v.shape[1]))
     for k in range(v.shape[1]):
         s1[:, k] = np.bincount(idx, weights=v[:, k], minlength=M)
-    occ = m > 0
     T = (s2[occ] - (s1[occ] ** 2).sum(axis=1) / m[occ]) / (m[occ] * v.shape[1])
     return m[occ], np.maximum(T, 0.0)
 
@@ -359,21 +374,25 @@ class DensityPdf(Observer):
 
 
 class BoxTemperature(Observer):
-    """T_M(m) averaged over boxes and samples (:func:`box_temperature`)."""
+    """T_M(m) averaged over boxes and samples, both readings of :func:`box_temperature`:
+    ``T`` about each box's mean (the paper's formula; ``T_unbiased`` = T m/(m-1)) and
+    ``T_zero`` about zero, each with its block standard error."""
 
     def __init__(self, L, M, n_chunks, n_blocks: int = 16):
         self.L, self.M = L, M
         self.n_chunks, self.n_blocks = n_chunks, n_blocks
-        self.sumT = np.zeros((n_blocks, 1))   # [block, m], widened as larger m appear
+        self.sums = {about: np.zeros((n_blocks, 1)) for about in BOX_MEANS}  # [block, m], widened
         self.num = np.zeros((n_blocks, 1))
         self.k = 0
 
     def observe(self, sim, chunk):
         b = _block_of(self.k, self.n_chunks, self.n_blocks)
-        m, T = box_temperature(sim.x, sim.v, self.L, self.M)
-        width = int(m.max()) + 1
-        self.sumT, self.num = _grow(self.sumT, width), _grow(self.num, width)
-        self.sumT[b, :width] += np.bincount(m, weights=T, minlength=width)
+        for about in BOX_MEANS:
+            m, T = box_temperature(sim.x, sim.v, self.L, self.M, about)
+            width = int(m.max()) + 1
+            self.sums[about] = _grow(self.sums[about], width)
+            self.sums[about][b, :width] += np.bincount(m, weights=T, minlength=width)
+        self.num = _grow(self.num, width)
         self.num[b, :width] += np.bincount(m, minlength=width)
         self.k += 1
 
@@ -381,18 +400,23 @@ class BoxTemperature(Observer):
         num = self.num.sum(axis=0)
         m = np.nonzero(num)[0]
         m = m[m >= 1]
-        T = self.sumT.sum(axis=0)[m] / num[m]
-        with np.errstate(invalid="ignore", divide="ignore"):
-            per_block = self.sumT[:, m] / self.num[:, m]
         used = self.num.sum(axis=1) > 0
-        err = np.array([_block_stderr(col[np.isfinite(col)][:, None])[0] if np.isfinite(col).sum() > 1
-                        else np.nan for col in per_block[used].T]) if m.size else np.zeros(0)
-        unbiased = np.where(m >= 2, T * m / np.maximum(m - 1, 1), np.nan)
-        return {"m": m, "T": T, "stderr": err, "T_unbiased": unbiased, "boxes": num[m],
-                "M": self.M,
-                "plot": {"x": "m", "y": ["T", "T_unbiased"], "yerr": {"T": "stderr"},
-                         "logx": True, "logy": True, "style": {"T": "o", "T_unbiased": "x"},
-                         "xlabel": "m", "ylabel": "T_M(m)"}}
+        out = {"m": m, "boxes": num[m], "M": self.M}
+        for about, key in (("box", "T"), ("zero", "T_zero")):
+            s = self.sums[about]
+            with np.errstate(invalid="ignore", divide="ignore"):
+                per_block = s[:, m] / self.num[:, m]
+            out[key] = s.sum(axis=0)[m] / num[m]
+            out["stderr" if about == "box" else "stderr_zero"] = np.array(
+                [_block_stderr(col[np.isfinite(col)][:, None])[0] if np.isfinite(col).sum() > 1
+                 else np.nan for col in per_block[used].T]) if m.size else np.zeros(0)
+        # the (m-1)/m bias of subtracting the box's own mean, undone
+        out["T_unbiased"] = np.where(m >= 2, out["T"] * m / np.maximum(m - 1, 1), np.nan)
+        out["plot"] = {"x": "m", "y": ["T", "T_unbiased", "T_zero"],
+                       "yerr": {"T": "stderr", "T_zero": "stderr_zero"}, "logx": True, "logy": True,
+                       "style": {"T": "o", "T_unbiased": "x", "T_zero": "s"}, "xlabel": "m",
+                       "ylabel": "T_M(m): about the box mean (T), about zero (T_zero)"}
+        return out
 
 
 class VelocityPdfAtDensity(Observer):

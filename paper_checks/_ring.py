@@ -121,9 +121,13 @@ def box_runs(size: str):
     out["homogeneous"].update(Tm=reps[0]["box_temperature"]["m"][1:Tw], T=T.mean(axis=0),
                               T_err=T.std(axis=0, ddof=1) / math.sqrt(replicas))
     duration = 2000.0 if size == "quick" else 40000.0
-    c = ring(300, dt=0.01, tau=100.0, r=0.7, burn_in=300.0, duration=duration, observe=obs, seed=950)
+    c = ring(300, dt=0.01, tau=100.0, r=0.7, burn_in=300.0, duration=duration, seed=950,
+             observe={**obs, "velocity_pdf": {"bins": 121, "vmax": 6.0}})
     out["clustered"] = {"m": c["density_pdf"]["m"], "f": c["density_pdf"]["f"],
                         "f_err": c["density_pdf"]["stderr"], "binomial": c["density_pdf"]["binomial"],
                         "Tm": c["box_temperature"]["m"], "T": c["box_temperature"]["T_unbiased"],
-                        "T_paper": c["box_temperature"]["T"], "T_err": c["box_temperature"]["stderr"]}
+                        "T_paper": c["box_temperature"]["T"], "T_err": c["box_temperature"]["stderr"],
+                        "T_zero": c["box_temperature"]["T_zero"],
+                        "T_zero_err": c["box_temperature"]["stderr_zero"],
+                        "velocity_pdf": c["velocity_pdf"]}
     return out

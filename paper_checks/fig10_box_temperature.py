@@ -2,10 +2,14 @@
 constant in the homogeneous regime (tau = 0.01, r = 0.99), a power law m^-beta with
 beta = 0.5 in the clustered one (tau = 100, r = 0.7).
 
-The paper's estimator T_M(m) = (1/m) sum_j (v_j - <v>_m)^2 is biased by (m - 1)/m, which
-matters at small m: the homogeneous claim is tested on the unbiased variance (slope 0), beta
-on the paper's estimator (its fit), over 3 <= m <= 15, with tolerance 4 x (stderr (+)
-fit-range systematic). The unbiased beta is printed beside it, not judged.
+The paper's T_M(m) = (1/m) sum_j (v_j - <v>_m)^2 has two readings: <v>_m the box's own
+mean (biased by (m - 1)/m, which matters at small m) or the mean over all boxes holding m,
+zero by symmetry ("typically close to zero"): the variance of the zero-mean Gaussians that
+eq. (numerica) mixes. beta is judged about zero, over 3 <= m <= 15, with tolerance 4 x
+(stderr (+) fit-range systematic); the box-mean reading (as printed, and unbiased) is shown
+beside it, not judged: the same reading gives the paper's exponents in Figs. 23 and 24 too,
+where the box-mean one is flat. The homogeneous claim (slope 0) is tested on the unbiased
+box variance of independent replicas.
 """
 from __future__ import annotations
 
@@ -34,13 +38,14 @@ def run(size, out):
     check.rows.append(Row("slope of ln T_M(m), homogeneous (unbiased)", -s, err, 0.0, abs(s) < tol,
                           f"+-{tol:.2g}: 4 x (replica stderr (+) systematic)"))
     c = b["clustered"]
-    beta, err, sys = _beta(c["Tm"], c["T_paper"], c["T_err"], 3, 15)
+    beta, err, sys = _beta(c["Tm"], c["T_zero"], c["T_zero_err"], 3, 15)
     tol = tolerance(err, sys)
-    check.rows.append(Row("beta, clustered (paper's estimator)", beta, err, 0.5, abs(beta - 0.5) < tol,
+    check.rows.append(Row("beta, clustered (T_M about zero)", beta, err, 0.5, abs(beta - 0.5) < tol,
                           f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"))
-    beta_u, err_u, _ = _beta(c["Tm"], c["T"], c["T_err"], 3, 15)
-    check.rows.append(Row("beta, clustered (unbiased variance)", beta_u, err_u, 0.5, None,
-                          "the paper uses the biased estimator"))
+    for label, T in (("about the box mean, as printed", c["T_paper"]), ("about the box mean, unbiased", c["T"])):
+        beta_b, err_b, _ = _beta(c["Tm"], T, c["T_err"], 3, 15)
+        check.rows.append(Row(f"beta, clustered ({label})", beta_b, err_b, 0.5, None,
+                              "the other reading of <v>_m (module docstring)"))
     check.figure = _plot(b, beta, out / "fig10_box_temperature.png")
     return check
 
