@@ -184,8 +184,7 @@ def boltzmann_limit(N=2000, tau=1.0, tau_c=0.5, r=0.5, d=2, T_F=1.0):
         for _ in range(400):
             c = sim.advance(n)
             Tg.append(2 * c.kinetic_integral / (N * d * c.time))
-            v2 = np.sum(sim.v * sim.v, axis=1)
-            a2.append(d * np.mean(v2 * v2) / ((d + 2) * np.mean(v2) ** 2) - 1)
+            a2.append(S.sonine_a2(sim.v))
         cpu = time.process_time() - t0
         s, sa = scalar(Tg), scalar(a2)
         dts.append(dt)

@@ -131,11 +131,6 @@ def _stderr(rows: np.ndarray) -> np.ndarray:
     return out
 
 
-def _initial(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
-    """Occupancy histogram of N particles placed independently and uniformly in M boxes."""
-    return np.bincount(_placement(N, M, rng), minlength=N + 1).astype(np.int64)
-
-
 def _placement(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
     """Occupancies ``n[b]`` of N particles placed independently and uniformly in M boxes."""
     return rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
@@ -203,7 +198,8 @@ class Hopper:
             if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
                 sr.iw[N] = sr.iw[1] * (N if self.linear[1] else 1)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
-        self.tree = np.zeros((self.capmax + 1, 2))
+        # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
+        self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
         self.acc_h, self.acc_t = np.zeros(N + 1), np.zeros(N + 1)
         self.stamp_h, self.stamp_t = np.zeros(N + 1), np.zeros(N + 1)
         self.state = np.zeros(2, dtype=np.int64)
@@ -221,10 +217,10 @@ class Hopper:
         c, sr = self.c, self.sr
         kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
         cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
-        self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
-        self.state[:] = (cap, kmax)
         if self.sampler == "fenwick":
+            self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
             _kernels.build_tree(c, sr.o, sr.iw, self.tree, cap)
+        self.state[:] = (cap, kmax)
         used = slice(0, kmax + 1)
         self.clock[:] = (0.0, 0.0, float(np.dot(c[used], self.oi[used])),
                          float(np.dot(c[used], sr.kb[used])))

@@ -201,18 +201,21 @@ def box_temperature(x, v, L: float, M: int, about: str = "box") -> tuple[np.ndar
     """
     if about not in BOX_MEANS:
         raise ValueError(f"about = {about!r}: must be one of {', '.join(BOX_MEANS)}")
+    m, T_box, T_zero = _box_temperatures(x, v, L, M)
+    return m, T_box if about == "box" else T_zero
+
+
+def _box_temperatures(x, v, L: float, M: int) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Per occupied box: (m, T about the box's mean, T about zero) (:func:`box_temperature`)."""
     v = as_points(v)
+    d = v.shape[1]
     idx = box_index(x, L, M)
     m = np.bincount(idx, minlength=M)
-    s2 = np.bincount(idx, weights=(v * v).sum(axis=1), minlength=M)
     occ = m > 0
-    if about == "zero":
-        return m[occ], s2[occ] / (m[occ] * v.shape[1])
-    s1 = np.zeros((M, v.shape[1]))
-    for k in range(v.shape[1]):
-        s1[:, k] = np.bincount(idx, weights=v[:, k], minlength=M)
-    T = (s2[occ] - (s1[occ] ** 2).sum(axis=1) / m[occ]) / (m[occ] * v.shape[1])
-    return m[occ], np.maximum(T, 0.0)
+    s2 = np.bincount(idx, weights=(v * v).sum(axis=1), minlength=M)[occ]
+    s1sq = sum(np.bincount(idx, weights=v[:, k], minlength=M)[occ] ** 2 for k in range(d))
+    m = m[occ]
+    return m, np.maximum((s2 - s1sq / m) / (m * d), 0.0), s2 / (m * d)
 
 
 def neighbour_counts(x, L: float, R: float) -> np.ndarray:
@@ -387,9 +390,9 @@ class BoxTemperature(Observer):
 
     def observe(self, sim, chunk):
         b = _block_of(self.k, self.n_chunks, self.n_blocks)
-        for about in BOX_MEANS:
-            m, T = box_temperature(sim.x, sim.v, self.L, self.M, about)
-            width = int(m.max()) + 1
+        m, *Ts = _box_temperatures(sim.x, sim.v, self.L, self.M)
+        width = int(m.max()) + 1
+        for about, T in zip(BOX_MEANS, Ts):
             self.sums[about] = _grow(self.sums[about], width)
             self.sums[about][b, :width] += np.bincount(m, weights=T, minlength=width)
         self.num = _grow(self.num, width)
