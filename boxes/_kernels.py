@@ -13,9 +13,12 @@ over ``k`` holding ``(c[k] o[k], c[k] iw[k])``, O(log k_max) per hop, for any su
 ``hop_chunk_slots`` keeps labelled boxes and draws in O(1) when o and iw are constant or
 linear in k.
 
-Averages are accumulated lazily: a class's running sum is brought up to date only when its
-count changes, with two clocks: hops (the jump chain) and time (each state weighted by its
-mean holding time 1/Lambda, Lambda = total hop rate).
+Averages are accumulated lazily on two clocks: hops H (the jump chain) and time T (each
+state weighted by its mean holding time 1/Lambda, Lambda = total hop rate). The sum over a
+block of class k's count, ``sum c[k] dH``, is kept as ``acc[k, 0] + c[k] H``: when c[k]
+changes by d at clock H, ``acc[k, 0] -= d H`` (likewise ``acc[k, 1]`` with T), so a change
+costs one update per clock and nothing is done for the classes that do not change. On the
+hop clock every term is an integer below 2^53, so those sums are exact.
 """
 from __future__ import annotations
 
@@ -87,29 +90,24 @@ def _powmu(mu, p):
     return mu if p == 1.0 else mu ** p
 
 
+@njit(cache=True, inline="always")
+def _change(c, cls, d, H, T, acc):
+    """Class ``cls`` gains ``d`` boxes at the clocks (H, T)."""
+    c[cls] += d
+    acc[cls, 0] -= d * H
+    acc[cls, 1] -= d * T
+
+
 @njit(cache=True)
-def _recount(c, k, l, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t):
-    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Each
-    class's running sums are brought up to the clocks (H, T) before its count changes.
-    Returns the updated (S_oi, S_mu)."""
-    for j in range(4):
-        if j == 0:
-            cls, d = k, -1
-        elif j == 1:
-            cls, d = k - 1, 1
-        elif j == 2:
-            cls, d = l, -1
-        else:
-            cls, d = l + 1, 1
-        acc_h[cls] += c[cls] * (H - stamp_h[cls])
-        acc_t[cls] += c[cls] * (T - stamp_t[cls])
-        stamp_h[cls] = H
-        stamp_t[cls] = T
-        c[cls] += d
-        if cls >= 1:
-            S_oi += d * o[cls] * iw[cls]
-            S_mu += d * kb[cls]
-    return S_oi, S_mu
+def _recount(c, k, l, H, T, oi, kb, S_oi, S_mu, acc):
+    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one.
+    Returns the updated (S_oi, S_mu); ``oi = o iw``, and ``oi[0] = kb[0] = 0``."""
+    _change(c, k, -1, H, T, acc)
+    _change(c, k - 1, 1, H, T, acc)
+    _change(c, l, -1, H, T, acc)
+    _change(c, l + 1, 1, H, T, acc)
+    return (S_oi + (oi[k - 1] - oi[k]) + (oi[l + 1] - oi[l]),
+            S_mu + (kb[k - 1] - kb[k]) + (kb[l + 1] - kb[l]))
 
 
 @njit(cache=True)
@@ -125,8 +123,8 @@ def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out,
 
 
 @njit(cache=True)
-def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
-              hops, rng, acc_h, acc_t, stamp_h, stamp_t, clock):
+def hop_chunk(c, tree, state, o, iw, oi, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
+              hops, rng, acc, clock):
     """Advance ``hops`` hops in place.
 
     ``state`` = [cap, k_max] (int64): tree size (a power of two, grown as classes appear)
@@ -172,7 +170,7 @@ def hop_chunk(c, tree, state, o, iw, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths
         kmax = max(kmax, l + 1)
-        S_oi, S_mu = _recount(c, k, l, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t)
+        S_oi, S_mu = _recount(c, k, l, H, T, oi, kb, S_oi, S_mu, acc)
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
@@ -200,9 +198,9 @@ def _swap(perm, pos, a, b):
 
 
 @njit(cache=True)
-def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, o, iw, kb, e_tab,
+def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, oi, kb, e_tab,
                     pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rng,
-                    acc_h, acc_t, stamp_h, stamp_t, clock, state):
+                    acc, clock, state):
     """Advance ``hops`` hops in place, O(1) per hop, for rates whose m-dependence on m >= 1
     is constant or linear: W_out(m) = g o1 m (``linear_out``) or g o1, and likewise W_in.
 
@@ -262,23 +260,13 @@ def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, o, iw
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        S_oi, S_mu = _recount(c, k, m, H, T, o, iw, kb, S_oi, S_mu, acc_h, acc_t, stamp_h, stamp_t)
+        S_oi, S_mu = _recount(c, k, m, H, T, oi, kb, S_oi, S_mu, acc)
     clock[0] = H
     clock[1] = T
     clock[2] = S_oi
     clock[3] = S_mu
     state[1] = kmax
     return 0 if lam > 0.0 else -1
-
-
-@njit(cache=True)
-def flush(c, kmax, acc_h, acc_t, stamp_h, stamp_t, clock):
-    """Bring every class's running sums up to the clocks (end of a chunk)."""
-    for k in range(kmax + 1):
-        acc_h[k] += c[k] * (clock[0] - stamp_h[k])
-        acc_t[k] += c[k] * (clock[1] - stamp_t[k])
-        stamp_h[k] = clock[0]
-        stamp_t[k] = clock[1]
 
 
 @njit(cache=True)

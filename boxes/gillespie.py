@@ -200,8 +200,7 @@ class Hopper:
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
-        self.acc_h, self.acc_t = np.zeros(N + 1), np.zeros(N + 1)
-        self.stamp_h, self.stamp_t = np.zeros(N + 1), np.zeros(N + 1)
+        self.acc = np.zeros((N + 1, 2))  # per class, on the hop and the time clock (_kernels)
         self.state = np.zeros(2, dtype=np.int64)
         self.clock = np.zeros(4)
         self.oi = sr.o * sr.iw
@@ -224,22 +223,20 @@ class Hopper:
         used = slice(0, kmax + 1)
         self.clock[:] = (0.0, 0.0, float(np.dot(c[used], self.oi[used])),
                          float(np.dot(c[used], sr.kb[used])))
-        for a in (self.acc_h, self.acc_t, self.stamp_h, self.stamp_t):
-            a[: self.touched + 2] = 0.0
+        self.acc[: self.touched + 2] = 0.0
 
     def advance(self, hops: int):
         """Run ``hops`` hops."""
         sr = self.sr
-        sums = (self.acc_h, self.acc_t, self.stamp_h, self.stamp_t, self.clock)
         if self.sampler == "slots":
             code = _kernels.hop_chunk_slots(
                 self.c, self.n, self.slot, self.perm, self.pos, *self.linear, sr.o[1], sr.iw[1],
-                sr.o, sr.iw, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
-                hops, self.rng, *sums, self.state)
+                self.oi, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
+                hops, self.rng, self.acc, self.clock, self.state)
         else:
-            code = _kernels.hop_chunk(self.c, self.tree, self.state, sr.o, sr.iw, sr.kb, sr.e,
-                                      sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
-                                      hops, self.rng, *sums)
+            code = _kernels.hop_chunk(self.c, self.tree, self.state, sr.o, sr.iw, self.oi, sr.kb,
+                                      sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out,
+                                      sr.use_mu, hops, self.rng, self.acc, self.clock)
         self.touched = max(self.touched, self.k_max)
         if code < 0:
             raise RateError(f"rates {self.model.name!r}: the total hop rate vanished (absorbing "
@@ -248,10 +245,10 @@ class Hopper:
     def averages(self) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Close the block: ``(sum_h, sum_t, hops, time)``, the box counts of the classes
         0..k_max summed over hops and integrated over the mean time."""
-        _kernels.flush(self.c, self.k_max, self.acc_h, self.acc_t, self.stamp_h, self.stamp_t,
-                       self.clock)
         top = self.k_max + 1
-        return self.acc_h[:top].copy(), self.acc_t[:top].copy(), self.clock[0], self.clock[1]
+        H, T = self.clock[:2]
+        c, acc = self.c[:top], self.acc[:top]
+        return acc[:, 0] + c * H, acc[:, 1] + c * T, H, T
 
 
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
