@@ -10,8 +10,10 @@ are separable: for ``k >= 1``
 with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Two samplers, both
 independent of the number of boxes ``M``: ``hop_chunk`` draws classes from a Fenwick tree
 over ``k`` holding ``(c[k] o[k], c[k] iw[k])``, O(log k_max) per hop, for any such rates;
-``hop_chunk_slots`` keeps labelled boxes and draws in O(1) when o and iw are constant or
-linear in k.
+``hop_chunk_slots`` keeps labelled boxes and draws in O(1) expected per hop when o and iw
+are ``m^beta`` with 0 <= beta <= 1 (rejection under a line, exact for beta = 0, 1).
+Uniforms come from :func:`uniform` (xoshiro256**, inlined), seeded from the run's numpy
+Generator.
 
 Averages are accumulated lazily on two clocks: hops H (the jump chain) and time T (each
 state weighted by its mean holding time 1/Lambda, Lambda = total hop rate). The sum over a
@@ -23,16 +25,40 @@ hop clock every term is an integer below 2^53, so those sums are exact.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit
+from numba import njit, uint64
+
+
+@njit(cache=True, inline="always")
+def _rotl(x, k):
+    return (x << uint64(k)) | (x >> uint64(64 - k))
+
+
+@njit(cache=True, inline="always")
+def uniform(s):
+    """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
+    "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
+    ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs ~1 ns against
+    ~5.7 ns for numba's ``Generator.random()`` (a call through the bit generator)."""
+    s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
+    out = _rotl(s1 * uint64(5), 7) * uint64(9)
+    t = s1 << uint64(17)
+    s2 ^= s0
+    s3 ^= s1
+    s1 ^= s2
+    s0 ^= s3
+    s2 ^= t
+    s[0], s[1], s[2], s[3] = s0, s1, s2, _rotl(s3, 45)
+    return (out >> uint64(11)) * (1.0 / 9007199254740992.0)
 
 
 @njit(cache=True)
-def build_tree(c, o, iw, tree, cap):
-    """Fill the Fenwick tree (rows 1..cap, which must be zero) from the counts ``c``; O(cap)."""
+def build_tree(c, wt, tree, cap):
+    """Fill the Fenwick tree (rows 1..cap, which must be zero) from the counts ``c`` and the
+    weights ``wt[k] = (o, iw, ...)[k]``; O(cap)."""
     n = min(c.size - 1, cap)
     for k in range(1, n + 1):
-        tree[k, 0] += c[k] * o[k]
-        tree[k, 1] += c[k] * iw[k]
+        tree[k, 0] += c[k] * wt[k, 0]
+        tree[k, 1] += c[k] * wt[k, 1]
         parent = k + (k & -k)
         if parent <= cap:
             tree[parent, 0] += tree[k, 0]
@@ -99,21 +125,23 @@ def _change(c, cls, d, H, T, acc):
 
 
 @njit(cache=True)
-def _recount(c, k, l, H, T, oi, kb, S_oi, S_mu, acc):
-    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one.
-    Returns the updated (S_oi, S_mu); ``oi = o iw``, and ``oi[0] = kb[0] = 0``."""
+def _recount(c, k, l, H, T, wt, sums, acc):
+    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. The
+    class sums ``sums[q] = sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb; row 0 zero)
+    follow."""
     _change(c, k, -1, H, T, acc)
     _change(c, k - 1, 1, H, T, acc)
     _change(c, l, -1, H, T, acc)
     _change(c, l + 1, 1, H, T, acc)
-    return (S_oi + (oi[k - 1] - oi[k]) + (oi[l + 1] - oi[l]),
-            S_mu + (kb[k - 1] - kb[k]) + (kb[l + 1] - kb[l]))
+    for q in range(4):
+        sums[q] += (wt[k - 1, q] - wt[k, q]) + (wt[l + 1, q] - wt[l, q])
 
 
 @njit(cache=True)
-def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
+def _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
     """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
-    the empty and the occupied boxes, from the sums So = sum c o, Si = sum c iw."""
+    the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)``."""
+    So, Si, S_oi, S_mu = sums[0], sums[1], sums[2], sums[3]
     mu = 1.0 / S_mu if use_mu else 1.0
     a_in = pin_tab[Z] * _powmu(mu, p_in)
     a_out = pout_tab[Z] * _powmu(mu, p_out)
@@ -123,13 +151,14 @@ def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out,
 
 
 @njit(cache=True)
-def hop_chunk(c, tree, state, o, iw, oi, kb, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
-              hops, rng, acc, clock):
+def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
+              hops, rs, acc, clock):
     """Advance ``hops`` hops in place.
 
     ``state`` = [cap, k_max] (int64): tree size (a power of two, grown as classes appear)
-    and largest class seen. ``clock`` = [hops, time, S_oi, S_mu] (float64) where
-    ``S_oi = sum_k c[k] o[k] iw[k]`` (for the self-pair term of Lambda). Returns 0, or -1
+    and largest class seen. ``wt[k]`` = (o, iw, o iw, kb)[k]. ``clock`` = [hops, time, So,
+    Si, S_oi, S_mu] (float64), the last four the class sums of ``wt``'s columns (S_oi for
+    the self-pair term of Lambda). ``rs``: the state of :func:`uniform`. Returns 0, or -1
     if the total rate vanished (absorbing state).
     """
     cap = state[0]
@@ -137,30 +166,26 @@ def hop_chunk(c, tree, state, o, iw, oi, kb, e_tab, pin_tab, pout_tab, p_e, p_in
     nmax = c.size - 1
     H = clock[0]
     T = clock[1]
-    S_oi = clock[2]
-    S_mu = clock[3]
+    sums = clock[2:]
+    code = 0
     for _ in range(hops):
-        So = tree[cap, 0]
-        lam, w_empty, w_occ, a_in = _hop_rate(c[0], So, tree[cap, 1], S_oi, S_mu, e_tab, pin_tab,
-                                              pout_tab, p_e, p_in, p_out, use_mu)
+        lam, w_empty, w_occ, a_in = _hop_rate(c[0], sums, e_tab, pin_tab, pout_tab, p_e, p_in,
+                                              p_out, use_mu)
         if not lam > 0.0:
-            clock[0] = H
-            clock[1] = T
-            state[0] = cap
-            state[1] = kmax
-            return -1
+            code = -1
+            break
         while True:  # pair (departure class k, landing class l), rejecting i == j
-            k = _find(tree, cap, 0, rng.random() * So)
+            k = _find(tree, cap, 0, uniform(rs) * tree[cap, 0])
             if k > nmax or c[k] == 0:
                 continue
-            u = rng.random() * (w_empty + w_occ)
+            u = uniform(rs) * (w_empty + w_occ)
             if u < w_empty:
                 l = 0
             else:
-                l = _find(tree, cap, 1, (u - w_empty) / a_in)
+                l = _find(tree, cap, 1, (u - w_empty) / w_occ * tree[cap, 1])
                 if l > nmax or c[l] == 0:
                     continue
-            if l == k and rng.random() * c[k] < 1.0:
+            if l == k and uniform(rs) * c[k] < 1.0:
                 continue
             break
         H += 1.0
@@ -170,23 +195,21 @@ def hop_chunk(c, tree, state, o, iw, oi, kb, e_tab, pin_tab, pout_tab, p_e, p_in
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths
         kmax = max(kmax, l + 1)
-        S_oi, S_mu = _recount(c, k, l, H, T, oi, kb, S_oi, S_mu, acc)
+        _recount(c, k, l, H, T, wt, sums, acc)
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
             cap *= 2
-        _move(tree, cap, k, -o[k], -iw[k], k - 1, o[k - 1], iw[k - 1])
+        _move(tree, cap, k, -wt[k, 0], -wt[k, 1], k - 1, wt[k - 1, 0], wt[k - 1, 1])
         if l >= 1:
-            _move(tree, cap, l, -o[l], -iw[l], l + 1, o[l + 1], iw[l + 1])
+            _move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
         else:
-            _move(tree, cap, 1, o[1], iw[1], 1, 0.0, 0.0)
+            _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
     clock[0] = H
     clock[1] = T
-    clock[2] = S_oi
-    clock[3] = S_mu
     state[0] = cap
     state[1] = kmax
-    return 0
+    return code
 
 
 @njit(cache=True)
@@ -198,50 +221,65 @@ def _swap(perm, pos, a, b):
 
 
 @njit(cache=True)
-def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, oi, kb, e_tab,
-                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rng,
+def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs,
                     acc, clock, state):
-    """Advance ``hops`` hops in place, O(1) per hop, for rates whose m-dependence on m >= 1
-    is constant or linear: W_out(m) = g o1 m (``linear_out``) or g o1, and likewise W_in.
+    """Advance ``hops`` hops in place, O(1) expected per hop, for rates whose m-dependence
+    on m >= 1 is bounded by a line: W_out(m) = g o1 h_out(m) with h_out(m) <= A_o + B_o m,
+    W_in likewise (``env = (A_o, B_o, A_i, B_i, 1/A_o, 1/B_o, 1/A_i, 1/B_i)``; for m^beta, 0 <= beta <= 1, the tangent
+    at the mean occupancy, exact for beta = 0 and 1).
 
-    Labelled state: ``n[b]`` particles in box b, ``slot[p]`` the box of particle p (kept
-    when ``linear_out``), ``perm`` the boxes with the ``Z = c[0]`` empty ones first
-    (``pos`` its inverse). A departure box is drawn with weight n_i as the box of a
-    uniform particle, or uniformly among the occupied boxes; a landing box likewise, or
-    uniformly among the empty ones; j == i is rejected. The sums So, Si of the Fenwick
-    kernel follow exactly from Z and N. Linear landing needs linear departure (the
-    departing particle must be known). ``clock``, ``state`` as in
-    :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
+    Labelled state: ``n[b]`` particles in box b; ``slot[p]`` the box of particle p;
+    ``perm`` the boxes with the ``Z = c[0]`` empty ones first (``pos`` its inverse). A box
+    is drawn with weight h(n_b) by rejection from a uniform occupied box (weight A) or the
+    box of a uniform particle (weight B n_b); a landing box among the empty ones uniformly;
+    j == i is rejected. A hop relabels one particle of box i: the drawn one, or with
+    ``lists`` (departures drawn by box) the head of box i's list (``head[b]``, ``nxt[p]``;
+    the particles are exchangeable, only the multiset of ``slot`` matters). ``clock``,
+    ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an
+    absorbing state.
     """
     M = n.size
     N = slot.size
+    A_o, B_o, A_i, B_i = env[0], env[1], env[2], env[3]
+    inv = env[4:]  # 1/A_o, 1/B_o, 1/A_i, 1/B_i (0 for a zero weight)
     kmax = state[1]
     H = clock[0]
     T = clock[1]
-    S_oi = clock[2]
-    S_mu = clock[3]
-    lam = 1.0
+    sums = clock[2:]
+    code = 0
     for _ in range(hops):
         Z = c[0]
-        So = o1 * (N if linear_out else M - Z)
-        Si = iw1 * (N if linear_in else M - Z)
-        lam, w_empty, w_occ, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab,
-                                              p_e, p_in, p_out, use_mu)
+        lam, w_empty, w_occ, a_in = _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in,
+                                              p_out, use_mu)
         if not lam > 0.0:
+            code = -1
             break
-        while True:
-            if linear_out:
-                part = int(rng.random() * N)
-                i = slot[part]
-            else:
-                i = perm[Z + int(rng.random() * (M - Z))]
-            u = rng.random() * (w_empty + w_occ)
+        occ = M - Z
+        W_o = A_o * occ + B_o * N
+        W_i = A_i * occ + B_i * N
+        while True:  # (written out: the same draws in a helper function cost ~25 ns a hop)
+            while True:  # departure box i, weight h_out(n_i): a uniform occupied box or the
+                u = uniform(rs) * W_o  # box of a uniform particle, then the rejection test
+                if u < A_o * occ:
+                    part = -1
+                    i = perm[Z + min(int(u * inv[0]), occ - 1)]
+                else:
+                    part = min(int((u - A_o * occ) * inv[1]), N - 1)
+                    i = slot[part]
+                if h_out is None or uniform(rs) * (A_o + B_o * n[i]) < h_out[n[i]]:
+                    break
+            u = uniform(rs) * (w_empty + w_occ)
             if u < w_empty:
-                j = perm[int(rng.random() * Z)]
-            elif linear_in:
-                j = slot[int(rng.random() * N)]
+                j = perm[min(int(u / w_empty * Z), Z - 1)]
             else:
-                j = perm[Z + int(rng.random() * (M - Z))]
+                while True:  # landing box j, weight h_in(n_j), likewise
+                    u = uniform(rs) * W_i
+                    if u < A_i * occ:
+                        j = perm[Z + min(int(u * inv[2]), occ - 1)]
+                    else:
+                        j = slot[min(int((u - A_i * occ) * inv[3]), N - 1)]
+                    if h_in is None or uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]:
+                        break
             if j != i:
                 break
         H += 1.0
@@ -250,7 +288,13 @@ def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, oi, k
         m = n[j]
         n[i] = k - 1
         n[j] = m + 1
-        if linear_out:
+        if head is not None:
+            q = head[i]
+            head[i] = nxt[q]
+            nxt[q] = head[j]
+            head[j] = q
+            slot[q] = j
+        elif part >= 0:
             slot[part] = j
         if k == 1:  # box i empties: it joins the empty block at its end
             _swap(perm, pos, i, perm[Z])
@@ -260,13 +304,11 @@ def hop_chunk_slots(c, n, slot, perm, pos, linear_out, linear_in, o1, iw1, oi, k
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        S_oi, S_mu = _recount(c, k, m, H, T, oi, kb, S_oi, S_mu, acc)
+        _recount(c, k, m, H, T, wt, sums, acc)
     clock[0] = H
     clock[1] = T
-    clock[2] = S_oi
-    clock[3] = S_mu
     state[1] = kmax
-    return 0 if lam > 0.0 else -1
+    return code
 
 
 @njit(cache=True)

@@ -136,37 +136,44 @@ def _placement(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
     return rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
 
 
-def _shape(w: np.ndarray) -> str | None:
-    """``"constant"`` or ``"linear"`` when ``w[k] = w[1]`` or ``w[k] = k w[1]`` for k >= 1."""
-    k = np.arange(w.size)
-    if np.allclose(w[1:], w[1], rtol=1e-12, atol=0):
-        return "constant"
-    if np.allclose(w[1:], k[1:] * w[1], rtol=1e-12, atol=0):
-        return "linear"
-    return None
+def _exponent(w: np.ndarray) -> float | None:
+    """``beta`` when ``w[k] = w[1] k^beta`` for k >= 1 (``w[0]`` ignored), else None; 0 when
+    only k = 1 is given."""
+    if w.size <= 2:
+        return 0.0
+    if not (w[1] > 0 and w[2] > 0):
+        return None
+    beta = float(np.log2(w[2] / w[1]))
+    for exact in (0.0, 1.0):  # constant and linear exactly: no rejection test in the kernel
+        if abs(beta - exact) < 1e-12:
+            beta = exact
+    k = np.arange(1, w.size, dtype=float)
+    return beta if np.allclose(w[1:], w[1] * k ** beta, rtol=1e-12, atol=0) else None
 
 
-def _shapes(sr: SeparableRates) -> tuple[str | None, str | None]:
-    """Shapes of W_out and W_in on m >= 1. W_in(N) never acts (a box holding every particle
-    has no other box to receive from), so it is left out."""
-    return _shape(sr.o), _shape(sr.iw[:-1]) if sr.iw.size > 2 else "constant"
+def _exponents(sr: SeparableRates) -> tuple[float | None, float | None]:
+    """Exponents of W_out and W_in on m >= 1 (:func:`_exponent`). W_in(N) never acts (a box
+    holding every particle has no other box to receive from), so it is left out."""
+    return _exponent(sr.o), _exponent(sr.iw[:-1])
 
 
 SAMPLERS = ("auto", "slots", "fenwick")
 
 
 def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
-    """The sampler used for rates ``sr``: ``"slots"`` (O(1) per hop) when W_out is linear in
-    m, or W_out and W_in both constant, on m >= 1 (the unbiased and biased models);
-    ``"fenwick"`` (O(log k_max)) for any separable rates. ``"auto"`` takes the first."""
+    """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
+    W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
+    models, power for beta <= 1); ``"fenwick"`` (O(log k_max)) for any separable rates.
+    ``"auto"`` takes the first that applies."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
-    out, into = _shapes(sr)
-    fits = out == "linear" and into is not None or out == into == "constant"
+    shapes = _exponents(sr)
+    fits = all(b is not None and 0.0 <= b <= 1.0 for b in shapes)
     if sampler == "slots" and not fits:
-        raise ValueError(f"sampler = 'slots' needs W_out linear in m, or W_out and W_in both "
-                         f"constant, for m >= 1; these rates have W_out {out or 'neither'}, "
-                         f"W_in {into or 'neither'}: use 'fenwick' or 'auto'")
+        out, into = ("neither" if b is None else f"m^{b:g}" for b in shapes)
+        raise ValueError(f"sampler = 'slots' needs W_out and W_in of the form g m^beta with "
+                         f"0 <= beta <= 1 for m >= 1; these rates have W_out {out}, W_in "
+                         f"{into}: use 'fenwick' or 'auto'")
     if sampler == "auto":
         return "slots" if fits else "fenwick"
     return sampler
@@ -183,27 +190,39 @@ class Hopper:
 
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
                  rng: np.random.Generator, sampler: str = "auto"):
-        self.model, self.N, self.M, self.rng = model, N, M, rng
+        self.model, self.N, self.M = model, N, M
+        # the kernels' own generator (_kernels.uniform), seeded from the run's stream
+        self.rs = rng.integers(0, 2 ** 64, size=4, dtype=np.uint64, endpoint=False)
+        if not self.rs.any():
+            self.rs[0] = 1
         self.n = n
         self.c = c = np.bincount(n, minlength=N + 1).astype(np.int64)
         self.sr = sr = separable(model, N, M)
         self.sampler = sampler_for(sr, sampler)
         if self.sampler == "slots":  # int32: the random reads of slot set the cost at large N
             self.n = n.astype(np.int32)
-            self.slot = np.repeat(np.arange(M, dtype=np.int32), n)
+            self.slot = np.repeat(np.arange(M, dtype=np.int32), n)  # particles sorted by box
+            first = np.concatenate(([0], np.cumsum(n)[:-1])).astype(np.int32)
+            self.head = np.where(n > 0, first, -1).astype(np.int32)
+            self.nxt = np.arange(1, N + 1, dtype=np.int32)
+            self.nxt[np.cumsum(n)[n > 0] - 1] = -1  # the last particle of each box
             self.perm = np.argsort(n > 0, kind="stable").astype(np.int32)
             self.pos = np.empty(M, dtype=np.int32)
             self.pos[self.perm] = np.arange(M, dtype=np.int32)
-            self.linear = tuple(s == "linear" for s in _shapes(sr))
+            self.beta_out, self.beta_in = _exponents(sr)
             if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
-                sr.iw[N] = sr.iw[1] * (N if self.linear[1] else 1)
+                sr.iw[N] = sr.iw[1] * float(N) ** self.beta_in
+            self.h_out, self.h_in = sr.o / sr.o[1], sr.iw / sr.iw[1] if sr.iw[1] > 0 else sr.iw
+            # departures drawn by box need the box's particle list to relabel one of them
+            self.lists = self.beta_out < 1.0 and (self.beta_out > 0.0 or self.beta_in > 0.0)
+            self.env = np.zeros(8)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
         self.acc = np.zeros((N + 1, 2))  # per class, on the hop and the time clock (_kernels)
         self.state = np.zeros(2, dtype=np.int64)
-        self.clock = np.zeros(4)
-        self.oi = sr.o * sr.iw
+        self.clock = np.zeros(6)
+        self.wt = np.column_stack((sr.o, sr.iw, sr.o * sr.iw, sr.kb))  # (o, iw, o iw, kb)[k]
         self.touched = int(np.flatnonzero(c)[-1])  # classes above were never occupied
 
     @property
@@ -213,30 +232,39 @@ class Hopper:
 
     def start(self):
         """Open a block: O(k_max), only the classes and tree rows ever written are reset."""
-        c, sr = self.c, self.sr
+        c = self.c
         kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
         cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
         if self.sampler == "fenwick":
             self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
-            _kernels.build_tree(c, sr.o, sr.iw, self.tree, cap)
+            _kernels.build_tree(c, self.wt, self.tree, cap)
+        else:  # envelopes A + B m of m^beta: tangents at the mean occupancy of occupied boxes
+            n0 = self.N / (self.M - c[0])
+            for q, beta in ((0, self.beta_out), (2, self.beta_in)):
+                self.env[q: q + 2] = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
+            w = self.env[:4]
+            self.env[4:] = np.divide(1.0, w, out=np.zeros(4), where=w > 0)
         self.state[:] = (cap, kmax)
-        used = slice(0, kmax + 1)
-        self.clock[:] = (0.0, 0.0, float(np.dot(c[used], self.oi[used])),
-                         float(np.dot(c[used], sr.kb[used])))
+        self.clock[:2] = 0.0
+        self.clock[2:] = c[: kmax + 1] @ self.wt[: kmax + 1]
         self.acc[: self.touched + 2] = 0.0
 
     def advance(self, hops: int):
         """Run ``hops`` hops."""
         sr = self.sr
         if self.sampler == "slots":
+            exact = (0.0, 1.0)  # None: no rejection test, no lists (compiled out)
             code = _kernels.hop_chunk_slots(
-                self.c, self.n, self.slot, self.perm, self.pos, *self.linear, sr.o[1], sr.iw[1],
-                self.oi, sr.kb, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu,
-                hops, self.rng, self.acc, self.clock, self.state)
+                self.c, self.n, self.slot, self.nxt if self.lists else None,
+                self.head if self.lists else None, self.perm, self.pos, self.env,
+                None if self.beta_out in exact else self.h_out,
+                None if self.beta_in in exact else self.h_in, self.wt, sr.e, sr.pin, sr.pout,
+                sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock,
+                self.state)
         else:
-            code = _kernels.hop_chunk(self.c, self.tree, self.state, sr.o, sr.iw, self.oi, sr.kb,
-                                      sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out,
-                                      sr.use_mu, hops, self.rng, self.acc, self.clock)
+            code = _kernels.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
+                                      sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops,
+                                      self.rs, self.acc, self.clock)
         self.touched = max(self.touched, self.k_max)
         if code < 0:
             raise RateError(f"rates {self.model.name!r}: the total hop rate vanished (absorbing "
@@ -277,7 +305,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         the averages cover the chunks done.
     sampler : {"auto", "fenwick", "slots"}
         How a hop's boxes are drawn (:func:`sampler_for`): ``"slots"`` keeps the labelled
-        boxes and draws in O(1) per hop (W_out linear in m, or both rates constant);
+        boxes and draws in O(1) expected per hop (W_out, W_in = g m^beta, 0 <= beta <= 1);
         ``"fenwick"`` keeps only the occupancy histogram and draws in O(log k_max), k_max
         the largest occupancy, for any separable rates. Both are exact, and independent of M.
     """

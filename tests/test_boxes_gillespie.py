@@ -1,16 +1,21 @@
 """Gillespie simulation against exact laws (stated seeds, sizes and p-thresholds)."""
 import numpy as np
 import pytest
+from hypothesis import given
+from hypothesis import strategies as st
 
 import boxes
 from boxes import _kernels, gillespie
+
+CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
 
 
 @pytest.mark.parametrize("rates, beta, N, M, seed, sampler", [
     ("unbiased", None, 6, 3, 11, "slots"), ("unbiased", None, 6, 3, 11, "fenwick"),
     ("biased", None, 8, 4, 12, "slots"), ("biased", None, 8, 4, 12, "fenwick"),
     ({"W_in": "1/M", "W_out": "m/N"}, None, 7, 4, 15, "slots"), ("power", 1.0, 8, 4, 16, "slots"),
-    ("power", 0.5, 8, 4, 13, "fenwick"),
+    ("power", 0.5, 8, 4, 13, "slots"), ("power", 0.5, 8, 4, 13, "fenwick"),
+    ("power", 0.3, 9, 3, 17, "slots"), (CONST_OUT_LINEAR_IN, None, 8, 4, 18, "slots"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
      "fenwick")])
 @pytest.mark.parametrize("average", ["hop", "time"])
@@ -24,18 +29,82 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
 
 
 @pytest.mark.parametrize("rates, beta, expected", [
-    ("unbiased", None, "slots"), ("biased", None, "slots"), ("power", 0.5, "fenwick"),
-    ("power", 1.0, "slots"),
-    ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}, None, "fenwick")])
+    ("unbiased", None, "slots"), ("biased", None, "slots"), ("power", 0.5, "slots"),
+    ("power", 1.0, "slots"), ("power", 0.0, "slots"), ("power", 1.5, "fenwick"),
+    (CONST_OUT_LINEAR_IN, None, "slots"),
+    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, "fenwick")])
 def test_sampler_choice(rates, beta, expected):
-    """O(1) slots exactly where they apply: W_out linear in m, or both rates constant."""
+    """Slots exactly where they apply: W_out and W_in both g m^beta, 0 <= beta <= 1."""
     sr = gillespie.separable(boxes.make(rates, beta).bind(20, 5), 20, 5)
     assert gillespie.sampler_for(sr) == expected
     if expected == "fenwick":
-        with pytest.raises(ValueError, match="sampler = 'slots' needs W_out linear"):
+        with pytest.raises(ValueError, match="sampler = 'slots' needs W_out and W_in of the form"):
             gillespie.sampler_for(sr, "slots")
     with pytest.raises(ValueError, match="sampler = 'direct': must be one of auto, slots, fenwick"):
         boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
+
+
+@pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), (CONST_OUT_LINEAR_IN, None)])
+def test_slots_state_stays_consistent(rates, beta):
+    """After 10^5 hops (seed 7, N = 60, M = 25) the labelled state agrees with itself: c is
+    the histogram of n, every particle's box holds it (bincount of slot = n), the empty
+    boxes lead perm and pos inverts it, and each box's list holds exactly its particles."""
+    N, M = 60, 25
+    rng = np.random.default_rng(7)
+    run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
+                           rng, "slots")
+    for _ in range(4):
+        run.start()
+        run.advance(25_000)
+    n = run.n
+    assert np.array_equal(run.c, np.bincount(n, minlength=N + 1))
+    assert np.array_equal(np.bincount(run.slot, minlength=M), n)
+    Z = run.c[0]
+    assert np.all(n[run.perm[:Z]] == 0) and np.all(n[run.perm[Z:]] > 0)
+    assert np.array_equal(run.pos[run.perm], np.arange(M))
+    if run.lists:
+        for b in range(M):
+            members, p = [], run.head[b]
+            while p >= 0:
+                members.append(p)
+                p = run.nxt[p]
+            assert len(members) == n[b] and np.all(run.slot[members] == b)
+    assert run.lists == (rates != "biased")
+
+
+@given(beta=st.floats(0.0, 1.0), n0=st.floats(1.0, 1e6), m=st.integers(1, 10 ** 7))
+def test_tangent_envelope_bounds_the_rate(beta, n0, m):
+    """The slots sampler's envelope A + B m (tangent of m^beta at n0) is >= m^beta."""
+    A, B = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
+    assert float(m) ** beta <= (A + B * m) * (1 + 1e-12)
+
+
+def test_uniform_is_xoshiro256starstar():
+    """Known answer: the first five outputs from the state below, as given by randomgen
+    2.1.1's Xoshiro256 (xoshiro256**, the authors' C), top 53 bits / 2^53."""
+    s = np.array([0x0123456789ABCDEF, 0xFEDCBA9876543210, 0x0F1E2D3C4B5A6978, 0x1122334455667788],
+                 dtype=np.uint64)
+    expected = np.array([0xCCCCCCCCCCCCD, 0x1B20C66C11B75C, 0x1B82A8F81C9C42, 0x155AB23C3E1EF,
+                         0x1803045C219E48]) / 2.0 ** 53
+    got = [_kernels.uniform(s) for _ in range(5)]
+    assert np.array_equal(got, expected)
+
+
+@pytest.mark.parametrize("beta", [0.3, 0.7])
+def test_slots_and_fenwick_agree_at_heavy_filling(beta):
+    """Power model, N = 5000, M = 500 (lambda = 10, k_max ~ 100: the rejection envelope far
+    from exact), 4*10^6 hops each, seeds 41 (slots) and 42 (Fenwick): every bin visited in
+    every chunk of both runs within the t_15 quantile at p = 0.001, Bonferroni over the
+    bins, of the two runs' combined block error."""
+    from scipy import stats
+
+    runs = [boxes.simulate("power", 5000, 500, 4_000_000, beta=beta, rng=seed, sampler=s,
+                           burn_in=0.5) for seed, s in ((41, "slots"), (42, "fenwick"))]
+    width = min(r.chunk_hop.shape[1] for r in runs)
+    use = np.flatnonzero(np.all([np.all(r.chunk_hop[:, :width] > 0, axis=0) for r in runs], axis=0))
+    a, b = runs
+    z = np.abs(a.f_hop[use] - b.f_hop[use]) / np.hypot(a.stderr_hop[use], b.stderr_hop[use])
+    assert use.size > 50 and z.max() < stats.t.ppf(1 - 0.001 / (2 * use.size), 15), z.max()
 
 
 def test_hop_and_time_averages_differ_as_derived():

@@ -79,7 +79,8 @@ def test_same_seed_same_result():
     ({"method": "master", "M": 1}, "params.M = 1"),
     ({"method": "gillespie", "rates": {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))",
                                        "W_out": "m/N + P0*m**2/N**2"}}, "separable"),
-    ({"method": "gillespie", "rates": "power", "sampler": "slots"}, "sampler = 'slots' needs W_out linear"),
+    ({"method": "gillespie", "rates": "power", "beta": 1.5, "sampler": "slots"},
+     "sampler = 'slots' needs W_out and W_in of the form"),
     ({"method": "gillespie", "sampler": "alias"}, "params.sampler"),
 ])
 def test_bad_scenes_are_refused_before_work(change, words):
