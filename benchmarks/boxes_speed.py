@@ -2,7 +2,8 @@
 
 1. Gillespie hops/s (one core) of both samplers, O(1) slots and O(log k_max) Fenwick, for
    M = 10^2..10^5 and N = 10^3..10^6, against the plain direct method (labelled boxes, O(M)
-   per hop: boxes._kernels.direct_hops) and against the cost of the uniforms a hop draws.
+   per hop: boxes._kernels.direct_hops) and against the cost of the uniforms a hop draws;
+   and the whole boxes.simulate call.
 2. Master equation: time against error of the ODE (Radau, BDF; rtol scanned; integrated to
    stationarity) and of the direct stationary solve, against the exact law.
 3. Exact mean-field law: time against N up to 10^6.
@@ -29,9 +30,19 @@ from boxes import _kernels, gillespie
 
 @njit(cache=True)
 def _uniforms(rng, n):
+    """Sum of n uniforms from numba's Generator.random() (a call through the bit generator)."""
     s = 0.0
     for _ in range(n):
         s += rng.random()
+    return s
+
+
+@njit(cache=True)
+def _kernel_uniforms(rs, n):
+    """Sum of n uniforms from the kernels' inlined xoshiro256** (``_kernels.uniform``)."""
+    s = 0.0
+    for _ in range(n):
+        s += _kernels.uniform(rs)
     return s
 
 
@@ -111,32 +122,46 @@ def main(argv=None):
     out = {"machine": f"{cpu}, {platform.system()}, python {platform.python_version()}, "
                       f"numpy {np.__version__}", "repeats": repeats, "hops_per_chunk": hops}
     rng = np.random.default_rng(0)
+    rs = rng.integers(1, 2 ** 63, size=4, dtype=np.uint64)
     _uniforms(rng, 10)
-    uniforms = 1e7 / median_time(lambda: _uniforms(rng, 10 ** 7), repeats)
-    out["uniforms_per_s"] = uniforms
-    print(f"floor: {uniforms:.3g} uniforms/s from the same Generator; a hop draws about 2.1 "
-          f"-> at most {uniforms / 2.1:.3g} hops/s")
+    _kernel_uniforms(rs, 10)
+    floor = {"numpy_generator": 1e7 / median_time(lambda: _uniforms(rng, 10 ** 7), repeats),
+             "kernel_xoshiro": 1e7 / median_time(lambda: _kernel_uniforms(rs, 10 ** 7), repeats)}
+    out["uniforms_per_s"] = floor
+    print(f"floor: {floor['kernel_xoshiro']:.3g} uniforms/s from the kernels' xoshiro256** "
+          f"({floor['numpy_generator']:.3g}/s from numba's Generator.random()); a hop draws ~2-5")
     rows = []
     grid = [(N, M) for N in (10 ** 3, 10 ** 4, 10 ** 5, 10 ** 6) for M in (10 ** 2, 10 ** 3, 10 ** 4, 10 ** 5)
             if N >= M]
     print(f"\n{'rates':<12} {'N':>8} {'M':>7} {'k_max':>6} {'slots hops/s':>13} {'Fenwick hops/s':>15} "
-          f"{'direct hops/s':>14} {'slots/direct':>13}")
-    for rates in ("unbiased", "biased", {"name": "power(0.5)", "rates": "power", "beta": 0.5}):
-        name = rates if isinstance(rates, str) else rates["name"]
-        model = boxes.make(rates) if isinstance(rates, str) else boxes.power(rates["beta"])
+          f"{'auto':>8} {'direct hops/s':>14} {'auto/direct':>12}")
+    for name, model in (("unbiased", boxes.unbiased()), ("biased", boxes.biased()),
+                        ("power(0.5)", boxes.power(0.5)), ("power(1.5)", boxes.power(1.5))):
+        slots_apply = gillespie.sampler_for(gillespie.separable(model.bind(100, 10), 100, 10)) == "slots"
         for N, M in grid:
             fen, kmax = kernel_rate(model, N, M, hops, repeats, "fenwick")
-            slots = kernel_rate(model, N, M, hops, repeats, "slots")[0] if name != "power(0.5)" else None
-            best = slots or fen
+            slots = kernel_rate(model, N, M, hops, repeats, "slots")[0] if slots_apply else None
+            auto = gillespie.sampler_for(gillespie.separable(model.bind(N, M), N, M))
+            best = slots if auto == "slots" else fen  # what simulate's default runs
             # the reference tabulates W[Z, k]: only where that table is small (and no mu)
             direct = (direct_rate(model, N, M, max(2000, 2_000_000 // M), repeats)
                       if (M + 1) * (N + 1) <= 2e7 and model.mu_beta is None else None)
             rows.append({"rates": name, "N": N, "M": M, "k_max": kmax, "slots_hops_per_s": slots,
-                         "fenwick_hops_per_s": fen, "direct_hops_per_s": direct,
+                         "fenwick_hops_per_s": fen, "auto": auto, "direct_hops_per_s": direct,
                          "ratio": best / direct if direct else None})
             print(f"{name:<12} {N:>8} {M:>7} {kmax:>6} {(f'{slots:.3g}' if slots else '-'):>13} {fen:>15.3g} "
-                  f"{(f'{direct:.3g}' if direct else '-'):>14} {(f'{best / direct:.3g}' if direct else '-'):>13}")
+                  f"{auto:>8} {(f'{direct:.3g}' if direct else '-'):>14} "
+                  f"{(f'{best / direct:.3g}' if direct else '-'):>12}", flush=True)
     out["gillespie"] = rows
+    print("\nboxes.simulate end to end (10^7 hops + 10 % burn-in from uniform placement, 64 chunks)")
+    whole = []
+    for name, beta, N, M in (("biased", None, 10 ** 3, 10 ** 2), ("biased", None, 10 ** 6, 10 ** 5),
+                             ("power", 0.5, 10 ** 3, 10 ** 2), ("power", 0.5, 10 ** 6, 10 ** 5)):
+        boxes.simulate(name, 100, 10, 1000, beta=beta, rng=1)
+        t = median_time(lambda: boxes.simulate(name, N, M, 10 ** 7, beta=beta, rng=1), 3)
+        whole.append({"rates": name, "beta": beta, "N": N, "M": M, "hops_per_s": 1.1e7 / t})
+        print(f"  {name:<8} beta={beta!s:<5} N={N:>8} M={M:>7}: {1.1e7 / t:.3g} hops/s", flush=True)
+    out["simulate"] = whole
     print("\nmaster equation, biased N=300, M=100 (error: max |P - exact|)")
     wp = master_work_precision(300, 100, "biased", repeats)
     for r in wp:

@@ -229,10 +229,11 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     at the mean occupancy, exact for beta = 0 and 1).
 
     Labelled state: ``n[b]`` particles in box b; ``slot[p]`` the box of particle p;
-    ``perm`` the boxes with the ``Z = c[0]`` empty ones first (``pos`` its inverse). A box
-    is drawn with weight h(n_b) by rejection from a uniform occupied box (weight A) or the
-    box of a uniform particle (weight B n_b); a landing box among the empty ones uniformly;
-    j == i is rejected. A hop relabels one particle of box i: the drawn one, or with
+    ``perm`` the boxes with the ``Z = c[0]`` empty ones first (``pos`` its inverse). The
+    line A + B n_b is sampled exactly as a uniform occupied box (weight A) or the box of a
+    uniform particle (weight B n_b), a landing box among the empty ones uniformly; the pair
+    is kept with probability h(n_i)/(A + B n_i) (times the same for an occupied j) and
+    j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or with
     ``lists`` (departures drawn by box) the head of box i's list (``head[b]``, ``nxt[p]``;
     the particles are exchangeable, only the multiset of ``slot`` matters). ``clock``,
     ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an
@@ -249,39 +250,44 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     code = 0
     for _ in range(hops):
         Z = c[0]
-        lam, w_empty, w_occ, a_in = _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in,
-                                              p_out, use_mu)
+        lam, w_empty, _, a_in = _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in, p_out,
+                                          use_mu)
         if not lam > 0.0:
             code = -1
             break
         occ = M - Z
         W_o = A_o * occ + B_o * N
         W_i = A_i * occ + B_i * N
-        while True:  # (written out: the same draws in a helper function cost ~25 ns a hop)
-            while True:  # departure box i, weight h_out(n_i): a uniform occupied box or the
-                u = uniform(rs) * W_o  # box of a uniform particle, then the rejection test
-                if u < A_o * occ:
-                    part = -1
-                    i = perm[Z + min(int(u * inv[0]), occ - 1)]
-                else:
-                    part = min(int((u - A_o * occ) * inv[1]), N - 1)
-                    i = slot[part]
-                if h_out is None or uniform(rs) * (A_o + B_o * n[i]) < h_out[n[i]]:
-                    break
-            u = uniform(rs) * (w_empty + w_occ)
-            if u < w_empty:
+        # a pair of proposals (i, j), kept with the product of their acceptances and i != j;
+        # occupied landing enters with its envelope weight a_in iw(1) W_i >= w_occ so that
+        # a rejection restarts the pair without bias (written out: the same draws in a
+        # helper function cost ~25 ns a hop)
+        w_env = a_in * wt[1, 1] * W_i
+        while True:
+            u = uniform(rs) * W_o  # departure: a uniform occupied box or the box of a
+            if u < A_o * occ:  # uniform particle
+                part = -1
+                i = perm[Z + min(int(u * inv[0]), occ - 1)]
+            else:
+                part = min(int((u - A_o * occ) * inv[1]), N - 1)
+                i = slot[part]
+            u = uniform(rs) * (w_empty + w_env)
+            empty = u < w_empty
+            if empty:
                 j = perm[min(int(u / w_empty * Z), Z - 1)]
             else:
-                while True:  # landing box j, weight h_in(n_j), likewise
-                    u = uniform(rs) * W_i
-                    if u < A_i * occ:
-                        j = perm[Z + min(int(u * inv[2]), occ - 1)]
-                    else:
-                        j = slot[min(int((u - A_i * occ) * inv[3]), N - 1)]
-                    if h_in is None or uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]:
-                        break
-            if j != i:
-                break
+                u = uniform(rs) * W_i
+                if u < A_i * occ:
+                    j = perm[Z + min(int(u * inv[2]), occ - 1)]
+                else:
+                    j = slot[min(int((u - A_i * occ) * inv[3]), N - 1)]
+            if j == i:
+                continue
+            if h_out is not None and not uniform(rs) * (A_o + B_o * n[i]) < h_out[n[i]]:
+                continue
+            if h_in is not None and not empty and not uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]:
+                continue
+            break
         H += 1.0
         T += 1.0 / lam
         k = n[i]

@@ -164,7 +164,10 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
     models, power for beta <= 1); ``"fenwick"`` (O(log k_max)) for any separable rates.
-    ``"auto"`` takes the first that applies."""
+    ``"auto"`` takes slots where it applies, except at light filling (N <= 2M) when slots
+    would reject (a beta other than 0, 1) or M >= 5*10^4: there the class tree is short and
+    in cache while the labelled boxes are not, and Fenwick was measured faster
+    (benchmarks/boxes.md)."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)
@@ -174,9 +177,11 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
         raise ValueError(f"sampler = 'slots' needs W_out and W_in of the form g m^beta with "
                          f"0 <= beta <= 1 for m >= 1; these rates have W_out {out}, W_in "
                          f"{into}: use 'fenwick' or 'auto'")
-    if sampler == "auto":
-        return "slots" if fits else "fenwick"
-    return sampler
+    if sampler != "auto":
+        return sampler
+    N, M = sr.o.size - 1, sr.e.size - 1
+    light = N <= 2 * M and (M >= 50_000 or any(b not in (0.0, 1.0) for b in shapes))
+    return "slots" if fits and not light else "fenwick"
 
 
 class Hopper:
@@ -307,7 +312,8 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         How a hop's boxes are drawn (:func:`sampler_for`): ``"slots"`` keeps the labelled
         boxes and draws in O(1) expected per hop (W_out, W_in = g m^beta, 0 <= beta <= 1);
         ``"fenwick"`` keeps only the occupancy histogram and draws in O(log k_max), k_max
-        the largest occupancy, for any separable rates. Both are exact, and independent of M.
+        the largest occupancy, for any separable rates. Both are exact, and independent of M;
+        ``"auto"`` picks the faster as measured (:func:`sampler_for`).
     """
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:

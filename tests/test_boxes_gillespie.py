@@ -28,16 +28,22 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     assert a["passed"], a
 
 
-@pytest.mark.parametrize("rates, beta, expected", [
-    ("unbiased", None, "slots"), ("biased", None, "slots"), ("power", 0.5, "slots"),
-    ("power", 1.0, "slots"), ("power", 0.0, "slots"), ("power", 1.5, "fenwick"),
-    (CONST_OUT_LINEAR_IN, None, "slots"),
-    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, "fenwick")])
-def test_sampler_choice(rates, beta, expected):
-    """Slots exactly where they apply: W_out and W_in both g m^beta, 0 <= beta <= 1."""
-    sr = gillespie.separable(boxes.make(rates, beta).bind(20, 5), 20, 5)
-    assert gillespie.sampler_for(sr) == expected
-    if expected == "fenwick":
+@pytest.mark.parametrize("rates, beta, N, M, auto, slots_apply", [
+    ("unbiased", None, 20, 5, "slots", True), ("biased", None, 20, 5, "slots", True),
+    ("power", 0.5, 20, 5, "slots", True), ("power", 1.0, 20, 5, "slots", True),
+    ("power", 0.0, 20, 5, "slots", True), ("power", 1.5, 20, 5, "fenwick", False),
+    (CONST_OUT_LINEAR_IN, None, 20, 5, "slots", True),
+    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 20, 5, "fenwick", False),
+    ("power", 0.5, 20, 10, "fenwick", True), ("biased", None, 10 ** 5, 10 ** 5, "fenwick", True),
+    ("biased", None, 10 ** 4, 10 ** 4, "slots", True)])
+def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
+    """Slots exactly where they apply (W_out and W_in both g m^beta, 0 <= beta <= 1); auto
+    takes Fenwick at light filling (N <= 2M) with rejection or M >= 5*10^4."""
+    sr = gillespie.separable(boxes.make(rates, beta).bind(N, M), N, M)
+    assert gillespie.sampler_for(sr) == auto
+    if slots_apply:
+        assert gillespie.sampler_for(sr, "slots") == "slots"
+    else:
         with pytest.raises(ValueError, match="sampler = 'slots' needs W_out and W_in of the form"):
             gillespie.sampler_for(sr, "slots")
     with pytest.raises(ValueError, match="sampler = 'direct': must be one of auto, slots, fenwick"):
