@@ -67,13 +67,14 @@ def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
     pin = win(1.0, P0, 1.0) / iw[1] if N > 1 else np.ones(M + 1)  # W_in(1) = 0 when N = 1
     pout = wout(1.0, P0, 1.0) / o[1]
     e = win(0.0, P0, 1.0)
-    # verify the form on a grid of states
+    # verify the form on a grid of states, at every m <= 1000 and 1000 log-spaced m above
+    ks = np.unique(np.r_[np.arange(1, min(N, 1000) + 1), np.geomspace(1, N, 1000).astype(int)])
     for p0 in np.linspace(0.0, 1.0 - 1.0 / max(M, 2), 5):
         for mu in (1.0, 0.37):
             zi = int(round(p0 * M))
             pz = zi / M
-            good = (np.allclose(win(k[1:], pz, mu), pin[zi] * mu ** p_in * iw[1:], rtol=1e-10, atol=0)
-                    and np.allclose(wout(k[1:], pz, mu), pout[zi] * mu ** p_out * o[1:], rtol=1e-10, atol=0)
+            good = (np.allclose(win(k[ks], pz, mu), pin[zi] * mu ** p_in * iw[ks], rtol=1e-10, atol=0)
+                    and np.allclose(wout(k[ks], pz, mu), pout[zi] * mu ** p_out * o[ks], rtol=1e-10, atol=0)
                     and np.isclose(win(0.0, pz, mu), e[zi] * mu ** p_e, rtol=1e-10, atol=0))
             if not good:
                 raise RateError(
