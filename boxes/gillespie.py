@@ -189,7 +189,8 @@ class Hopper:
     """The state of one Gillespie run and the kernel that advances it.
 
     ``c[k]``: boxes holding k particles; with ``sampler = "slots"`` also the labelled
-    boxes (``n``, the box of every particle, the empty boxes first in ``perm``).
+    boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
+    and, when departures are drawn by box, each box's particle list ``head``/``nxt``).
     :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
     :meth:`averages` closes the block.
     """
