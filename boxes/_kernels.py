@@ -221,23 +221,24 @@ def _swap(perm, pos, a, b):
 
 
 @njit(cache=True)
-def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs,
-                    acc, clock, state):
+def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_tab, pin_tab,
+                    pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state):
     """Advance ``hops`` hops in place, O(1) expected per hop, for rates whose m-dependence
     on m >= 1 is bounded by a line: W_out(m) = g o1 h_out(m) with h_out(m) <= A_o + B_o m,
-    W_in likewise (``env = (A_o, B_o, A_i, B_i, 1/A_o, 1/B_o, 1/A_i, 1/B_i)``; for m^beta, 0 <= beta <= 1, the tangent
-    at the mean occupancy, exact for beta = 0 and 1).
+    W_in likewise; ``env = (A_o, B_o, A_i, B_i, 1/A_o, 1/B_o, 1/A_i, 1/B_i)`` (0 for 1/0).
+    For m^beta, 0 <= beta <= 1, the line is the tangent at the mean occupancy; ``h_out`` or
+    ``h_in`` is None where the line is h itself (beta = 0, 1): no test, compiled out.
 
     Labelled state: ``n[b]`` particles in box b; ``slot[p]`` the box of particle p;
     ``perm`` the boxes with the ``Z = c[0]`` empty ones first (``pos`` its inverse). The
     line A + B n_b is sampled exactly as a uniform occupied box (weight A) or the box of a
     uniform particle (weight B n_b), a landing box among the empty ones uniformly; the pair
     is kept with probability h(n_i)/(A + B n_i) (times the same for an occupied j) and
-    j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or with
-    ``lists`` (departures drawn by box) the head of box i's list (``head[b]``, ``nxt[p]``;
-    the particles are exchangeable, only the multiset of ``slot`` matters). ``clock``,
-    ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an
-    absorbing state.
+    j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or, when
+    departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
+    otherwise): the particles are exchangeable, only the multiset of ``slot`` matters.
+    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
+    Returns 0, or -1 on an absorbing state.
     """
     M = n.size
     N = slot.size
@@ -285,7 +286,8 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
                 continue
             if h_out is not None and not uniform(rs) * (A_o + B_o * n[i]) < h_out[n[i]]:
                 continue
-            if h_in is not None and not empty and not uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]:
+            if (h_in is not None and not empty
+                    and not uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]):
                 continue
             break
         H += 1.0

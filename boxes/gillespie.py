@@ -209,19 +209,23 @@ class Hopper:
         if self.sampler == "slots":  # int32: the random reads of slot set the cost at large N
             self.n = n.astype(np.int32)
             self.slot = np.repeat(np.arange(M, dtype=np.int32), n)  # particles sorted by box
-            first = np.concatenate(([0], np.cumsum(n)[:-1])).astype(np.int32)
-            self.head = np.where(n > 0, first, -1).astype(np.int32)
-            self.nxt = np.arange(1, N + 1, dtype=np.int32)
-            self.nxt[np.cumsum(n)[n > 0] - 1] = -1  # the last particle of each box
             self.perm = np.argsort(n > 0, kind="stable").astype(np.int32)
             self.pos = np.empty(M, dtype=np.int32)
             self.pos[self.perm] = np.arange(M, dtype=np.int32)
             self.beta_out, self.beta_in = _exponents(sr)
-            if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
-                sr.iw[N] = sr.iw[1] * float(N) ** self.beta_in
-            self.h_out, self.h_in = sr.o / sr.o[1], sr.iw / sr.iw[1] if sr.iw[1] > 0 else sr.iw
             # departures drawn by box need the box's particle list to relabel one of them
             self.lists = self.beta_out < 1.0 and (self.beta_out > 0.0 or self.beta_in > 0.0)
+            self.head = self.nxt = None
+            if self.lists:
+                ends = np.cumsum(n)
+                self.head = np.where(n > 0, ends - n, -1).astype(np.int32)
+                self.nxt = np.arange(1, N + 1, dtype=np.int32)
+                self.nxt[ends[n > 0] - 1] = -1  # the last particle of each box
+            if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
+                sr.iw[N] = sr.iw[1] * float(N) ** self.beta_in
+            exact = (0.0, 1.0)  # the kernel's rejection tests, None where h is the line itself
+            self.h_out = None if self.beta_out in exact else sr.o / sr.o[1]
+            self.h_in = None if self.beta_in in exact else sr.iw / sr.iw[1]
             self.env = np.zeros(8)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
@@ -260,14 +264,10 @@ class Hopper:
         """Run ``hops`` hops."""
         sr = self.sr
         if self.sampler == "slots":
-            exact = (0.0, 1.0)  # None: no rejection test, no lists (compiled out)
             code = _kernels.hop_chunk_slots(
-                self.c, self.n, self.slot, self.nxt if self.lists else None,
-                self.head if self.lists else None, self.perm, self.pos, self.env,
-                None if self.beta_out in exact else self.h_out,
-                None if self.beta_in in exact else self.h_in, self.wt, sr.e, sr.pin, sr.pout,
-                sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock,
-                self.state)
+                self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
+                self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
+                sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
         else:
             code = _kernels.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
                                       sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops,
