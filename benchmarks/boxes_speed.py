@@ -46,8 +46,6 @@ def _kernel_uniforms(rs, n):
     return s
 
 
-
-
 def kernel_rate(rates, N, M, hops, repeats, sampler):
     """Hops/s of one sampler's kernel at stationarity (three warm-up blocks of ``hops``)."""
     rng = np.random.default_rng(1)
