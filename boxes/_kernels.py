@@ -124,24 +124,26 @@ def _change(c, cls, d, H, T, acc):
     acc[cls, 1] -= d * T
 
 
-@njit(cache=True)
-def _recount(c, k, l, H, T, wt, sums, acc):
-    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. The
-    class sums ``sums[q] = sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb; row 0 zero)
-    follow."""
+@njit(cache=True, inline="always")
+def _recount(c, k, l, H, T, wt, acc):
+    """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Returns
+    the changes of the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb), which
+    the kernels keep in local variables (in an array, their stores and reloads cost ~15 %
+    of a hop)."""
     _change(c, k, -1, H, T, acc)
     _change(c, k - 1, 1, H, T, acc)
     _change(c, l, -1, H, T, acc)
     _change(c, l + 1, 1, H, T, acc)
-    for q in range(4):
-        sums[q] += (wt[k - 1, q] - wt[k, q]) + (wt[l + 1, q] - wt[l, q])
+    return ((wt[k - 1, 0] - wt[k, 0]) + (wt[l + 1, 0] - wt[l, 0]),
+            (wt[k - 1, 1] - wt[k, 1]) + (wt[l + 1, 1] - wt[l, 1]),
+            (wt[k - 1, 2] - wt[k, 2]) + (wt[l + 1, 2] - wt[l, 2]),
+            (wt[k - 1, 3] - wt[k, 3]) + (wt[l + 1, 3] - wt[l, 3]))
 
 
-@njit(cache=True)
-def _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
+@njit(cache=True, inline="always")
+def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
     """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
     the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)``."""
-    So, Si, S_oi, S_mu = sums[0], sums[1], sums[2], sums[3]
     mu = 1.0 / S_mu if use_mu else 1.0
     a_in = pin_tab[Z] * _powmu(mu, p_in)
     a_out = pout_tab[Z] * _powmu(mu, p_out)
@@ -166,11 +168,11 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
     nmax = c.size - 1
     H = clock[0]
     T = clock[1]
-    sums = clock[2:]
+    So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
     code = 0
     for _ in range(hops):
-        lam, w_empty, w_occ, a_in = _hop_rate(c[0], sums, e_tab, pin_tab, pout_tab, p_e, p_in,
-                                              p_out, use_mu)
+        lam, w_empty, w_occ, a_in = _hop_rate(c[0], So, Si, S_oi, S_mu, e_tab, pin_tab,
+                                              pout_tab, p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -195,7 +197,11 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths
         kmax = max(kmax, l + 1)
-        _recount(c, k, l, H, T, wt, sums, acc)
+        dSo, dSi, dS_oi, dS_mu = _recount(c, k, l, H, T, wt, acc)
+        So += dSo
+        Si += dSi
+        S_oi += dS_oi
+        S_mu += dS_mu
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
@@ -207,6 +213,7 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
             _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
     clock[0] = H
     clock[1] = T
+    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
     state[0] = cap
     state[1] = kmax
     return code
@@ -247,12 +254,12 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     kmax = state[1]
     H = clock[0]
     T = clock[1]
-    sums = clock[2:]
+    So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
     code = 0
     for _ in range(hops):
         Z = c[0]
-        lam, w_empty, _, a_in = _hop_rate(Z, sums, e_tab, pin_tab, pout_tab, p_e, p_in, p_out,
-                                          use_mu)
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e,
+                                          p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -312,9 +319,14 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        _recount(c, k, m, H, T, wt, sums, acc)
+        dSo, dSi, dS_oi, dS_mu = _recount(c, k, m, H, T, wt, acc)
+        So += dSo
+        Si += dSi
+        S_oi += dS_oi
+        S_mu += dS_mu
     clock[0] = H
     clock[1] = T
+    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
     state[1] = kmax
     return code
 
