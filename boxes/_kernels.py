@@ -332,6 +332,203 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
 
 
 @njit(cache=True)
+def build_alias(w, prob, alias, small, large):
+    """Walker's alias table of the weights ``w`` (Vose's O(G) construction): draw g
+    uniformly among the G entries and keep it if the fraction of the draw is below
+    ``prob[g]``, else take ``alias[g]``. ``small``, ``large``: work arrays of size G.
+    Returns the total weight (> 0 expected; with 0 every entry is kept as drawn)."""
+    G = w.size
+    tot = 0.0
+    for g in range(G):
+        tot += w[g]
+    ns = 0
+    nl = 0
+    for g in range(G):
+        prob[g] = w[g] * G / tot if tot > 0.0 else 1.0
+        alias[g] = g
+        if prob[g] < 1.0:
+            small[ns] = g
+            ns += 1
+        else:
+            large[nl] = g
+            nl += 1
+    while ns > 0 and nl > 0:
+        ns -= 1
+        a = small[ns]
+        b = large[nl - 1]
+        alias[a] = b
+        prob[b] = (prob[b] + prob[a]) - 1.0
+        if prob[b] < 1.0:
+            nl -= 1
+            small[ns] = b
+            ns += 1
+    for q in range(nl):  # left over by round-off: full
+        prob[large[q]] = 1.0
+    for q in range(ns):
+        prob[small[q]] = 1.0
+    return tot
+
+
+@njit(cache=True)
+def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
+    """Give every band a capacity (its boxes, plus slack worth ``eps / occupied bands`` of
+    the total departure envelope) and build the alias tables of ``cap E`` (``nq`` columns:
+    one when landing is departure's shape times a constant) over the bands up to the highest
+    occupied one. ``env`` = (table totals of departure and landing, the same of the boxes
+    present). Returns that number of bands."""
+    G = cap.size - 1
+    top = 1
+    occ = 0
+    W = 0.0
+    for s in range(1, G + 1):
+        cnt = start[s + 1] - start[s]
+        if cnt > 0:
+            top = s
+            occ += 1
+            W += cnt * E[s, 0]
+    budget = eps * W / max(occ, 1)
+    for s in range(1, G + 1):
+        cnt = start[s + 1] - start[s]
+        cap[s] = 0
+        if s <= top:
+            cap[s] = cnt + (int(min(budget / E[s, 0], 1e9)) if E[s, 0] > 0.0 else 0)
+    for q in range(nq):
+        for s in range(1, top + 1):
+            wbuf[s - 1] = cap[s] * E[s, q]
+        env[q] = build_alias(wbuf[:top], prob[q, :top], alias[q, :top], idx[0], idx[1])
+    for q in range(2):
+        a = 0.0
+        for s in range(1, top + 1):
+            a += (start[s + 1] - start[s]) * E[s, q]
+        env[2 + q] = a
+    if nq == 1:
+        env[1] = env[0] * env[3] / env[2] if env[2] > 0.0 else 0.0
+    return top
+
+
+@njit(cache=True, inline="always")
+def _seg_move(perm, pos, start, b, s, up):
+    """Box b leaves band segment s of ``perm`` for s + 1 (``up``) or s - 1: it is swapped to
+    the segment's end (start) and the boundary moves past it."""
+    if up:
+        _swap(perm, pos, b, perm[start[s + 1] - 1])
+        start[s + 1] -= 1
+    else:
+        _swap(perm, pos, b, perm[start[s]])
+        start[s] += 1
+
+
+@njit(cache=True)
+def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt, e_tab,
+                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state,
+                    stats):
+    """Advance ``hops`` hops in place, O(1) expected per hop, for any separable rates
+    (convex ones included): composition-rejection over occupancy bands.
+
+    The classes k >= 1 are cut into bands ``seg[k]`` (each k <= 4 its own, then ratio 1.25);
+    ``perm`` holds the boxes by band (segment s from ``start[s]``; s = 0 the empty boxes),
+    ``pos`` its inverse, ``n[b]`` the occupancies. Band s offers ``cap[s] >= `` its count of
+    slots, each of weight ``E[s, q] = max_{k in s} w_q(k)``; a draw picks a band from the
+    alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
+    it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
+    exactly. Departure and landing each retry until kept (landing: an empty box, or such a
+    draw at the occupied boxes' envelope weight); j == i redraws both. The tables are
+    rebuilt (:func:`_bands_table`, O(bands)) when a band outgrows its capacity or the empty
+    slots exceed 20 % of a table. ``wbuf``, ``idx``: scratch of (1, 2) x bands; ``stats`` += (rebuilds,
+    departure draws). ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk`
+    (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
+    """
+    eps = 0.05
+    theta = 0.8
+    qi = nq - 1
+    kmax = state[1]
+    H = clock[0]
+    T = clock[1]
+    So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    env = np.zeros(4)
+    G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
+    stats[0] += 1
+    draws = 0
+    env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
+    code = 0
+    for _ in range(hops):
+        Z = start[1]
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e,
+                                          p_in, p_out, use_mu)
+        if not lam > 0.0:
+            code = -1
+            break
+        w_env = a_in * env_i
+        while True:
+            while True:  # departure: a band by its envelope, a slot, the box's share
+                draws += 1
+                u = uniform(rs) * G
+                g = int(u)
+                if u - g >= prob[0, g]:
+                    g = alias[0, g]
+                x = uniform(rs) * cap[g + 1]
+                q = int(x)  # the fraction of x is the acceptance uniform
+                if q < start[g + 2] - start[g + 1]:
+                    i = perm[start[g + 1] + q]
+                    if x - q < pa[n[i], 0]:
+                        break
+            while True:  # landing: a uniform empty box, or an occupied one as above
+                u = uniform(rs) * (w_empty + w_env)
+                if u < w_empty:
+                    j = perm[min(int(u / w_empty * Z), Z - 1)]
+                    break
+                u = uniform(rs) * G
+                g = int(u)
+                if u - g >= prob[qi, g]:
+                    g = alias[qi, g]
+                x = uniform(rs) * cap[g + 1]
+                q = int(x)
+                if q < start[g + 2] - start[g + 1]:
+                    j = perm[start[g + 1] + q]
+                    if x - q < pa[n[j], 1]:
+                        break
+            if j != i:
+                break
+        H += 1.0
+        T += 1.0 / lam
+        k = n[i]
+        m = n[j]
+        n[i] = k - 1
+        n[j] = m + 1
+        full = False
+        a, b = seg[k], seg[k - 1]
+        if a != b:
+            _seg_move(perm, pos, start, i, a, False)
+            occ_o += E[b, 0] - E[a, 0]
+            occ_i += E[b, 1] - E[a, 1]
+            full = b > 0 and start[b + 1] - start[b] > cap[b]
+        a, b = seg[m], seg[m + 1]
+        if a != b:
+            _seg_move(perm, pos, start, j, a, True)
+            occ_o += E[b, 0] - E[a, 0]
+            occ_i += E[b, 1] - E[a, 1]
+            full = full or start[b + 1] - start[b] > cap[b]
+        if full or occ_o < theta * env_o or occ_i < theta * env_i:
+            G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
+            stats[0] += 1
+            env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
+        if m == k - 1:
+            continue
+        kmax = max(kmax, m + 1)
+        dSo, dSi, dS_oi, dS_mu = _recount(c, k, m, H, T, wt, acc)
+        So += dSo
+        Si += dSi
+        S_oi += dS_oi
+        S_mu += dS_mu
+    stats[1] += draws
+    clock[0] = H
+    clock[1] = T
+    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
+    state[1] = kmax
+    return code
+
+
+@njit(cache=True)
 def direct_hops(n, w_in_tab, w_out_tab, hops, rng, hist_h, hist_t):
     """Reference: the same process on labelled boxes ``n`` by the plain direct method.
 

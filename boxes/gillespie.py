@@ -158,17 +158,47 @@ def _exponents(sr: SeparableRates) -> tuple[float | None, float | None]:
     return _exponent(sr.o), _exponent(sr.iw[:-1])
 
 
-SAMPLERS = ("auto", "slots", "fenwick")
+SAMPLERS = ("auto", "slots", "bands", "fenwick")
+BAND_RATIO = 1.25  # occupancy bands of the "bands" sampler: k = 1..4 each alone, then this ratio
+
+
+def bands(N: int) -> np.ndarray:
+    """``seg[k]``, the band of class k = 0..N for the bands sampler: 0 for the empty boxes,
+    1..4 for k = 1..4, then bands [lo, ceil(1.25 lo)) (``_kernels.hop_chunk_bands``)."""
+    lo = [1, 2, 3, 4]
+    while lo[-1] < N:
+        lo.append(max(lo[-1] + 1, int(np.ceil(lo[-1] * BAND_RATIO))))
+    seg = np.zeros(N + 1, dtype=np.int64)
+    for s, k in enumerate(lo, start=1):
+        seg[k:] = s
+    return seg
+
+
+def _band_shares(sr: SeparableRates) -> float:
+    """The smallest min/max of W_out or W_in over a band (the bands sampler's worst
+    acceptance of a drawn box), over the bands that hold classes 1..N (W_in(N) taken as
+    W_in(N - 1))."""
+    seg = bands(sr.o.size - 1)
+    worst = 1.0
+    for w in (sr.o, np.r_[sr.iw[:-1], sr.iw[-2]]):  # W_in(N) never acts
+        lo, hi = np.full(seg[-1] + 1, np.inf), np.zeros(seg[-1] + 1)
+        np.minimum.at(lo, seg[1:], w[1:])
+        np.maximum.at(hi, seg[1:], w[1:])
+        worst = min(worst, float(np.min(np.divide(lo[1:], hi[1:], out=np.ones(seg[-1]),
+                                                  where=hi[1:] > 0))))
+    return worst
 
 
 def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
-    models, power for beta <= 1); ``"fenwick"`` (O(log k_max)) for any separable rates.
-    ``"auto"`` takes slots where it applies, except at light filling (N <= 2M) when slots
-    would reject (a beta other than 0, 1) or M >= 5*10^4: there the class tree is short and
-    in cache while the labelled boxes are not, and Fenwick was measured faster
-    (benchmarks/boxes.md)."""
+    models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
+    (O(log k_max)) for any separable rates. ``"auto"`` takes slots where it applies, except
+    at light filling (N <= 2M) when slots would reject (a beta other than 0, 1) or
+    M >= 5*10^4: there the class tree is short and in cache while the labelled boxes are
+    not, and Fenwick was measured faster. Other rates (convex power among them) get bands at
+    heavy filling (N > 2M) where no band's rates vary by more than 4x (a drawn box is kept
+    with probability >= 1/4), else Fenwick (benchmarks/boxes.md)."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)
@@ -177,12 +207,14 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
         out, into = ("neither" if b is None else f"m^{b:g}" for b in shapes)
         raise ValueError(f"sampler = 'slots' needs W_out and W_in of the form g m^beta with "
                          f"0 <= beta <= 1 for m >= 1; these rates have W_out {out}, W_in "
-                         f"{into}: use 'fenwick' or 'auto'")
+                         f"{into}: use 'bands', 'fenwick' or 'auto'")
     if sampler != "auto":
         return sampler
     N, M = sr.o.size - 1, sr.e.size - 1
-    light = N <= 2 * M and (M >= 50_000 or any(b not in (0.0, 1.0) for b in shapes))
-    return "slots" if fits and not light else "fenwick"
+    light = N <= 2 * M
+    if fits:
+        return "fenwick" if light and (M >= 50_000 or any(b not in (0.0, 1.0) for b in shapes)) else "slots"
+    return "bands" if not light and _band_shares(sr) >= 0.25 else "fenwick"
 
 
 class Hopper:
@@ -227,6 +259,29 @@ class Hopper:
             self.h_out = None if self.beta_out in exact else sr.o / sr.o[1]
             self.h_in = None if self.beta_in in exact else sr.iw / sr.iw[1]
             self.env = np.zeros(8)
+        elif self.sampler == "bands":
+            self.n = n.astype(np.int32)
+            self.seg = seg = bands(N)
+            G = int(seg[-1])
+            self.perm = np.argsort(seg[n], kind="stable").astype(np.int32)  # boxes by band
+            self.pos = np.empty(M, dtype=np.int32)
+            self.pos[self.perm] = np.arange(M, dtype=np.int32)
+            self.bstart = np.zeros(G + 2, dtype=np.int64)
+            self.bstart[1:] = np.cumsum(np.bincount(seg[n], minlength=G + 1))
+            self.bcap = np.zeros(G + 1, dtype=np.int64)
+            # one alias table serves both draws when W_in is W_out's shape times a constant
+            # (W_in(N), which never acts, then extended by it, as the kernel's sums do)
+            r = sr.iw[1:N].sum() / sr.o[1:N].sum() if N >= 2 else 1.0
+            self.nq = 1 if np.allclose(sr.iw[1:N], r * sr.o[1:N], rtol=1e-12, atol=0) else 2
+            if self.nq == 1:
+                sr.iw[N] = r * sr.o[N]
+            w = np.column_stack((sr.o, sr.iw))
+            self.E = np.zeros((G + 1, 2))
+            self.E[1:] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
+            self.pa = np.divide(w, self.E[seg], out=np.zeros_like(w), where=self.E[seg] > 0)
+            self.prob, self.alias = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
+            self.wbuf, self.idx = np.zeros(G), np.zeros((2, G), dtype=np.int64)
+            self.stats = np.zeros(2, dtype=np.int64)  # table builds, departure draws
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
@@ -249,7 +304,8 @@ class Hopper:
         if self.sampler == "fenwick":
             self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
             _kernels.build_tree(c, self.wt, self.tree, cap)
-        else:  # envelopes A + B m of m^beta: tangents at the mean occupancy of occupied boxes
+        elif self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
+            # occupancy of the occupied boxes
             n0 = self.N / (self.M - c[0])
             for q, beta in ((0, self.beta_out), (2, self.beta_in)):
                 self.env[q: q + 2] = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
@@ -268,6 +324,12 @@ class Hopper:
                 self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
                 self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
                 sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
+        elif self.sampler == "bands":
+            code = _kernels.hop_chunk_bands(
+                self.c, self.n, self.perm, self.pos, self.bstart, self.bcap, self.seg, self.E,
+                self.pa, self.prob, self.alias, self.wbuf, self.idx, self.nq, self.wt, sr.e,
+                sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc,
+                self.clock, self.state, self.stats)
         else:
             code = _kernels.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
                                       sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops,

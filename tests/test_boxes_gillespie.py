@@ -17,11 +17,16 @@ CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))
     ("power", 0.5, 8, 4, 13, "slots"), ("power", 0.5, 8, 4, 13, "fenwick"),
     ("power", 0.3, 9, 3, 17, "slots"), (CONST_OUT_LINEAR_IN, None, 8, 4, 18, "slots"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
-     "fenwick")])
+     "fenwick"),
+    ("biased", None, 8, 4, 12, "bands"), ("power", 0.5, 8, 4, 13, "bands"),
+    ("power", 1.5, 12, 3, 19, "bands"), ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
+    ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
+     "bands")])
 @pytest.mark.parametrize("average", ["hop", "time"])
 def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
-    (Bonferroni over the bins), for both samplers where both apply."""
+    (Bonferroni over the bins), for each sampler that applies (bands: classes 5..12 in
+    bands of two or three, where the drawn box is kept with its share)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -31,14 +36,18 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
 @pytest.mark.parametrize("rates, beta, N, M, auto, slots_apply", [
     ("unbiased", None, 20, 5, "slots", True), ("biased", None, 20, 5, "slots", True),
     ("power", 0.5, 20, 5, "slots", True), ("power", 1.0, 20, 5, "slots", True),
-    ("power", 0.0, 20, 5, "slots", True), ("power", 1.5, 20, 5, "fenwick", False),
+    ("power", 0.0, 20, 5, "slots", True), ("power", 1.5, 20, 5, "bands", False),
+    ("power", 1.5, 20, 10, "fenwick", False), ("power", 1.95, 10 ** 4, 10 ** 2, "bands", False),
     (CONST_OUT_LINEAR_IN, None, 20, 5, "slots", True),
-    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 20, 5, "fenwick", False),
+    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 20, 5, "bands", False),
+    ({"W_in": "1/M", "W_out": "m**12/N"}, None, 20, 5, "fenwick", False),
     ("power", 0.5, 20, 10, "fenwick", True), ("biased", None, 10 ** 5, 10 ** 5, "fenwick", True),
     ("biased", None, 10 ** 4, 10 ** 4, "slots", True)])
 def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
     """Slots exactly where they apply (W_out and W_in both g m^beta, 0 <= beta <= 1); auto
-    takes Fenwick at light filling (N <= 2M) with rejection or M >= 5*10^4."""
+    takes Fenwick at light filling (N <= 2M) with rejection or M >= 5*10^4; other rates get
+    bands at heavy filling unless a band's rates vary by more than 4x (m^12 over m = 5, 6:
+    (5/6)^12 = 0.11), else Fenwick."""
     sr = gillespie.separable(boxes.make(rates, beta).bind(N, M), N, M)
     assert gillespie.sampler_for(sr) == auto
     if slots_apply:
@@ -46,7 +55,7 @@ def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
     else:
         with pytest.raises(ValueError, match="sampler = 'slots' needs W_out and W_in of the form"):
             gillespie.sampler_for(sr, "slots")
-    with pytest.raises(ValueError, match="sampler = 'direct': must be one of auto, slots, fenwick"):
+    with pytest.raises(ValueError, match="sampler = 'direct': must be one of auto, slots, bands, fenwick"):
         boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
 
 
@@ -78,6 +87,43 @@ def test_slots_state_stays_consistent(rates, beta):
     assert run.lists == (rates != "biased")
 
 
+@pytest.mark.parametrize("rates, beta, nq", [("power", 1.5, 1), ("biased", None, 1),
+                                              ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 2)])
+def test_bands_state_stays_consistent(rates, beta, nq):
+    """After 10^5 hops (seed 8, N = 200, M = 25, k_max well into the ratio bands) the bands
+    sampler's state agrees with itself: c is the histogram of n, perm lists the boxes by
+    band (band segments from bstart, the empty boxes first), pos inverts perm, no band holds
+    more boxes than its capacity, and the tables were built more than once."""
+    N, M = 200, 25
+    rng = np.random.default_rng(8)
+    run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
+                           rng, "bands")
+    for _ in range(4):
+        run.start()
+        run.advance(25_000)
+    n = run.n
+    assert run.nq == nq and run.k_max > 12
+    assert np.array_equal(run.c, np.bincount(n, minlength=N + 1))
+    assert np.array_equal(run.seg[n[run.perm]], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
+    assert np.array_equal(run.pos[run.perm], np.arange(M))
+    assert np.all(np.diff(run.bstart)[1:] <= run.bcap[1:])
+    assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
+
+
+@given(w=st.lists(st.floats(0.0, 1e6), min_size=1, max_size=70).filter(lambda w: sum(w) > 0))
+def test_alias_table_reproduces_the_weights(w):
+    """Walker's table drawn as the bands sampler draws it: entry g is taken with
+    probability (prob[g] + sum of 1 - prob[h] over the h aliased to g) / G = w_g / sum w."""
+    w = np.array(w)
+    G = w.size
+    prob, alias, idx = np.zeros(G), np.zeros(G, dtype=np.int64), np.zeros((2, G), dtype=np.int64)
+    tot = _kernels.build_alias(w, prob, alias, idx[0], idx[1])
+    p = prob.copy()
+    np.add.at(p, alias, 1.0 - prob)
+    assert np.isclose(tot, w.sum(), rtol=1e-12)
+    assert np.allclose(p / G, w / w.sum(), rtol=1e-9, atol=1e-12)
+
+
 @given(beta=st.floats(0.0, 1.0), n0=st.floats(1.0, 1e6), m=st.integers(1, 10 ** 7))
 def test_tangent_envelope_bounds_the_rate(beta, n0, m):
     """The slots sampler's envelope A + B m (tangent of m^beta at n0) is >= m^beta."""
@@ -96,16 +142,17 @@ def test_uniform_is_xoshiro256starstar():
     assert np.array_equal(got, expected)
 
 
-@pytest.mark.parametrize("beta", [0.3, 0.7])
-def test_slots_and_fenwick_agree_at_heavy_filling(beta):
-    """Power model, N = 5000, M = 500 (lambda = 10, k_max ~ 100: the rejection envelope far
-    from exact), 4*10^6 hops each, seeds 41 (slots) and 42 (Fenwick): every bin visited in
-    every chunk of both runs within the t_15 quantile at p = 0.001, Bonferroni over the
-    bins, of the two runs' combined block error."""
+@pytest.mark.parametrize("beta, sampler", [(0.3, "slots"), (0.7, "slots"), (1.5, "bands")])
+def test_sampler_and_fenwick_agree_at_heavy_filling(beta, sampler):
+    """Power model, N = 5000, M = 500 (lambda = 10; k_max ~ 100 for beta < 1, where the
+    slots envelope is far from exact, ~10^3 for 1.5, across ~25 ratio bands), 4*10^6 hops
+    each, seeds 41 (slots or bands) and 42 (Fenwick): every bin visited in every chunk of
+    both runs within the t_15 quantile at p = 0.001, Bonferroni over the bins, of the two
+    runs' combined block error."""
     from scipy import stats
 
     runs = [boxes.simulate("power", 5000, 500, 4_000_000, beta=beta, rng=seed, sampler=s,
-                           burn_in=0.5) for seed, s in ((41, "slots"), (42, "fenwick"))]
+                           burn_in=0.5) for seed, s in ((41, sampler), (42, "fenwick"))]
     width = min(r.chunk_hop.shape[1] for r in runs)
     use = np.flatnonzero(np.all([np.all(r.chunk_hop[:, :width] > 0, axis=0) for r in runs], axis=0))
     a, b = runs
