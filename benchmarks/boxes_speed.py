@@ -1,7 +1,7 @@
 """Speed of the boxes package.
 
-1. Gillespie hops/s (one core) of both samplers, O(1) slots and O(log k_max) Fenwick, for
-   M = 10^2..10^5 and N = 10^3..10^6, against the plain direct method (labelled boxes, O(M)
+1. Gillespie hops/s (one core) of the three samplers, slots and bands (O(1) expected) and
+   Fenwick (O(log k_max)), for M = 10^2..10^5 and N = 10^3..10^6, against the plain direct method (labelled boxes, O(M)
    per hop: boxes._kernels.direct_hops) and against the cost of the uniforms a hop draws;
    and the whole boxes.simulate call.
 2. Master equation: time against error of the ODE (Radau, BDF; rtol scanned; integrated to
@@ -131,30 +131,35 @@ def main(argv=None):
     rows = []
     grid = [(N, M) for N in (10 ** 3, 10 ** 4, 10 ** 5, 10 ** 6) for M in (10 ** 2, 10 ** 3, 10 ** 4, 10 ** 5)
             if N >= M]
-    print(f"\n{'rates':<12} {'N':>8} {'M':>7} {'k_max':>6} {'slots hops/s':>13} {'Fenwick hops/s':>15} "
-          f"{'auto':>8} {'direct hops/s':>14} {'auto/direct':>12}")
+    print(f"\n{'rates':<12} {'N':>8} {'M':>7} {'k_max':>6} {'slots hops/s':>13} {'bands hops/s':>13} "
+          f"{'Fenwick hops/s':>15} {'auto':>8} {'direct hops/s':>14} {'auto/direct':>12}")
     for name, model in (("unbiased", boxes.unbiased()), ("biased", boxes.biased()),
-                        ("power(0.5)", boxes.power(0.5)), ("power(1.5)", boxes.power(1.5))):
+                        ("power(0.5)", boxes.power(0.5)), ("power(1.5)", boxes.power(1.5)),
+                        ("power(1.95)", boxes.power(1.95))):
         slots_apply = gillespie.sampler_for(gillespie.separable(model.bind(100, 10), 100, 10)) == "slots"
         for N, M in grid:
             fen, kmax = kernel_rate(model, N, M, hops, repeats, "fenwick")
             slots = kernel_rate(model, N, M, hops, repeats, "slots")[0] if slots_apply else None
+            bands = kernel_rate(model, N, M, hops, repeats, "bands")[0]
             auto = gillespie.sampler_for(gillespie.separable(model.bind(N, M), N, M))
-            best = slots if auto == "slots" else fen  # what simulate's default runs
+            best = {"slots": slots, "bands": bands, "fenwick": fen}[auto]  # simulate's default
             # the reference tabulates W[Z, k]: only where that table is small (and no mu)
             direct = (direct_rate(model, N, M, max(2000, 2_000_000 // M), repeats)
                       if (M + 1) * (N + 1) <= 2e7 and model.mu_beta is None else None)
             rows.append({"rates": name, "N": N, "M": M, "k_max": kmax, "slots_hops_per_s": slots,
-                         "fenwick_hops_per_s": fen, "auto": auto, "direct_hops_per_s": direct,
+                         "bands_hops_per_s": bands, "fenwick_hops_per_s": fen, "auto": auto,
+                         "direct_hops_per_s": direct,
                          "ratio": best / direct if direct else None})
-            print(f"{name:<12} {N:>8} {M:>7} {kmax:>6} {(f'{slots:.3g}' if slots else '-'):>13} {fen:>15.3g} "
+            print(f"{name:<12} {N:>8} {M:>7} {kmax:>6} {(f'{slots:.3g}' if slots else '-'):>13} "
+                  f"{bands:>13.3g} {fen:>15.3g} "
                   f"{auto:>8} {(f'{direct:.3g}' if direct else '-'):>14} "
                   f"{(f'{best / direct:.3g}' if direct else '-'):>12}", flush=True)
     out["gillespie"] = rows
     print("\nboxes.simulate end to end (10^7 hops + 10 % burn-in from uniform placement, 64 chunks)")
     whole = []
     for name, beta, N, M in (("biased", None, 10 ** 3, 10 ** 2), ("biased", None, 10 ** 6, 10 ** 5),
-                             ("power", 0.5, 10 ** 3, 10 ** 2), ("power", 0.5, 10 ** 6, 10 ** 5)):
+                             ("power", 0.5, 10 ** 3, 10 ** 2), ("power", 0.5, 10 ** 6, 10 ** 5),
+                             ("power", 1.5, 10 ** 6, 10 ** 4)):
         boxes.simulate(name, 100, 10, 1000, beta=beta, rng=1)
         t = median_time(lambda: boxes.simulate(name, N, M, 10 ** 7, beta=beta, rng=1), 3)
         whole.append({"rates": name, "beta": beta, "N": N, "M": M, "hops_per_s": 1.1e7 / t})

@@ -371,8 +371,8 @@ def build_alias(w, prob, alias, small, large):
 
 @njit(cache=True)
 def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
-    """Give every band a capacity (its boxes, plus slack worth ``eps / occupied bands`` of
-    the total departure envelope) and build the alias tables of ``cap E`` (``nq`` columns:
+    """Give every band a capacity (its boxes, plus, if it has any, slack worth
+    ``eps / occupied bands`` of the total departure envelope) and build the alias tables of ``cap E`` (``nq`` columns:
     one when landing is departure's shape times a constant) over the bands up to the highest
     occupied one. ``env`` = (table totals of departure and landing, the same of the boxes
     present). Returns that number of bands."""
@@ -390,8 +390,8 @@ def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
     for s in range(1, G + 1):
         cnt = start[s + 1] - start[s]
         cap[s] = 0
-        if s <= top:
-            cap[s] = cnt + (int(min(budget / E[s, 0], 1e9)) if E[s, 0] > 0.0 else 0)
+        if cnt > 0 and E[s, 0] > 0.0:
+            cap[s] = cnt + int(min(budget / E[s, 0], 1e9))
     for q in range(nq):
         for s in range(1, top + 1):
             wbuf[s - 1] = cap[s] * E[s, q]
