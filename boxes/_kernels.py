@@ -7,11 +7,14 @@ are separable: for ``k >= 1``
 
     W_out(k) = pout[Z] mu^p_out o[k],   W_in(k) = pin[Z] mu^p_in iw[k],   W_in(0) = e[Z] mu^p_e,
 
-with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Two samplers, both
+with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Three samplers, all
 independent of the number of boxes ``M``: ``hop_chunk`` draws classes from a Fenwick tree
 over ``k`` holding ``(c[k] o[k], c[k] iw[k])``, O(log k_max) per hop, for any such rates;
-``hop_chunk_slots`` keeps labelled boxes and draws in O(1) expected per hop when o and iw
-are ``m^beta`` with 0 <= beta <= 1 (rejection under a line, exact for beta = 0, 1).
+``hop_chunk_bands`` keeps the boxes sorted into occupancy bands and draws in O(1) expected
+per hop for any such rates (composition-rejection over the bands, an alias table);
+``hop_chunk_slots`` keeps labelled boxes and particles and draws in O(1) expected per hop
+when o and iw are ``m^beta`` with 0 <= beta <= 1 (rejection under a line, exact for
+beta = 0, 1).
 Uniforms come from :func:`uniform` (xoshiro256**, inlined), seeded from the run's numpy
 Generator.
 

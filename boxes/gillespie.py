@@ -222,8 +222,10 @@ class Hopper:
 
     ``c[k]``: boxes holding k particles; with ``sampler = "slots"`` also the labelled
     boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
-    and, when departures are drawn by box, each box's particle list ``head``/``nxt``).
-    :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
+    and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
+    with ``"bands"`` the boxes sorted by band (``perm`` in segments from ``bstart``, band
+    ``seg[k]`` of class k), the capacities ``bcap``, the band envelopes ``E`` and shares
+    ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
     :meth:`averages` closes the block.
     """
 
@@ -372,12 +374,13 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     progress : scenes.progress.Progress, optional
         Updated after every chunk; when ``progress.stop`` is set the run ends early and
         the averages cover the chunks done.
-    sampler : {"auto", "fenwick", "slots"}
+    sampler : {"auto", "slots", "bands", "fenwick"}
         How a hop's boxes are drawn (:func:`sampler_for`): ``"slots"`` keeps the labelled
         boxes and draws in O(1) expected per hop (W_out, W_in = g m^beta, 0 <= beta <= 1);
-        ``"fenwick"`` keeps only the occupancy histogram and draws in O(log k_max), k_max
-        the largest occupancy, for any separable rates. Both are exact, and independent of M;
-        ``"auto"`` picks the faster as measured (:func:`sampler_for`).
+        ``"bands"`` keeps the boxes sorted into occupancy bands and draws in O(1) expected
+        for any separable rates; ``"fenwick"`` keeps only the occupancy histogram and draws
+        in O(log k_max), k_max the largest occupancy, for any separable rates. All are
+        exact, and independent of M; ``"auto"`` picks the fastest as measured.
     """
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:

@@ -8,7 +8,7 @@
     method = "gillespie"    # "gillespie" | "master" | "exact"
     hops = 10000000
     average = "hop"         # "hop" | "time"
-    sampler = "auto"        # gillespie: "auto" | "slots" | "fenwick"
+    sampler = "auto"        # gillespie: "auto" | "slots" | "bands" | "fenwick"
     [observe]
     density_pdf = true
     P0 = true
