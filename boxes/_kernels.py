@@ -422,6 +422,33 @@ def _seg_move(perm, pos, start, b, s, up):
 
 
 @njit(cache=True)
+def _set_big(perm, pos, start, seg, n, o, Etop, So, big):
+    """Put the box ``big`` (or none, -1) back among the bands, then take out the fullest box
+    if it holds more than half the departure weight ``So`` (o its weights, ``Etop`` their
+    largest per band): it is kept at
+    ``perm[M - 1]``, outside every band. Returns the box taken out, or -1."""
+    G = start.size - 2
+    if big >= 0:  # back: last of the top band, then down to its own
+        start[G + 1] += 1
+        for s in range(G, seg[n[big]], -1):
+            _seg_move(perm, pos, start, big, s, False)
+    t = G
+    while t > 1 and start[t + 1] == start[t]:
+        t -= 1
+    if not Etop[t] > 0.5 * So:  # no box of the top band can hold half the weight
+        return -1
+    h = perm[start[t]]
+    for p in range(start[t], start[t + 1]):
+        if n[perm[p]] > n[h]:
+            h = perm[p]
+    if n[h] < 8 or not o[n[h]] > 0.5 * So:
+        return -1
+    for s in range(seg[n[h]], G + 1):  # up to the top band, then past its end
+        _seg_move(perm, pos, start, h, s, True)
+    return h
+
+
+@njit(cache=True)
 def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt, e_tab,
                     pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state,
                     stats):
@@ -437,23 +464,35 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
     exactly. Departure and landing each retry until kept (landing: an empty box, or such a
     draw at the occupied boxes' envelope weight); j == i redraws both. The tables are
     rebuilt (:func:`_bands_table`, O(bands)) when a band outgrows its capacity or the empty
-    slots exceed 20 % of a table. ``wbuf``, ``idx``: scratch of (1, 2) x bands; ``stats`` += (rebuilds,
-    departure draws). ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk`
-    (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
+    slots exceed 20 % of a table.
+
+    A box holding more than half the departure weight (a condensate) is kept out of the
+    bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
+    other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
+    most pairs otherwise, are never proposed. It goes back at the next rebuild (forced when
+    it has lost half its particles) and at the end of the call. ``wbuf``, ``idx``: scratch of
+    (1, 2) x bands; ``stats`` += (rebuilds, departure draws, hops with a big box). ``clock``, ``state``, ``wt``,
+    ``rs`` as in :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an absorbing
+    state.
     """
     eps = 0.05
     theta = 0.8
     qi = nq - 1
+    M = n.size
     kmax = state[1]
+    big = -1
     H = clock[0]
     T = clock[1]
     So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
     env = np.zeros(4)
+    draws = 0
+    with_big = 0
+    code = 0
+    big = _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], So, big)
     G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
     stats[0] += 1
-    draws = 0
     env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
-    code = 0
+    floor = n[big] // 2 if big >= 0 else 0
     for _ in range(hops):
         Z = start[1]
         lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e,
@@ -462,34 +501,52 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
             code = -1
             break
         w_env = a_in * env_i
-        while True:
-            while True:  # departure: a band by its envelope, a slot, the box's share
-                draws += 1
-                u = uniform(rs) * G
-                g = int(u)
-                if u - g >= prob[0, g]:
-                    g = alias[0, g]
-                x = uniform(rs) * cap[g + 1]
-                q = int(x)  # the fraction of x is the acceptance uniform
-                if q < start[g + 2] - start[g + 1]:
-                    i = perm[start[g + 1] + q]
-                    if x - q < pa[n[i], 0]:
+        if big >= 0:  # pair weights: big -> other, other -> big, other -> other (+ i == j)
+            with_big += 1
+            nb = n[big]  # the other boxes' weights, rounded by ~1e-16 So (<< W(1) <= them)
+            Lp = w_empty + a_in * (Si - wt[nb, 1])
+            Oo = So - wt[nb, 0] if Z < M - 1 else 0.0
+            wA = wt[nb, 0] * Lp
+            wAB = wA + Oo * a_in * wt[nb, 1]
+            wall = wAB + Oo * Lp
+        while True:  # the pair (i, j); with a big box, of one of three kinds
+            t = 2
+            if big >= 0:
+                u = uniform(rs) * wall
+                t = 0 if u < wA else (1 if u < wAB else 2)
+            if t == 0:
+                i = big
+            else:
+                while True:  # departure: a band by its envelope, a slot, the box's share
+                    draws += 1
+                    u = uniform(rs) * G
+                    g = int(u)
+                    if u - g >= prob[0, g]:
+                        g = alias[0, g]
+                    x = uniform(rs) * cap[g + 1]
+                    q = int(x)  # the fraction of x is the acceptance uniform
+                    if q < start[g + 2] - start[g + 1]:
+                        i = perm[start[g + 1] + q]
+                        if x - q < pa[n[i], 0]:
+                            break
+            if t == 1:
+                j = big
+            else:
+                while True:  # landing: a uniform empty box, or an occupied one as above
+                    u = uniform(rs) * (w_empty + w_env)
+                    if u < w_empty:
+                        j = perm[min(int(u / w_empty * Z), Z - 1)]
                         break
-            while True:  # landing: a uniform empty box, or an occupied one as above
-                u = uniform(rs) * (w_empty + w_env)
-                if u < w_empty:
-                    j = perm[min(int(u / w_empty * Z), Z - 1)]
-                    break
-                u = uniform(rs) * G
-                g = int(u)
-                if u - g >= prob[qi, g]:
-                    g = alias[qi, g]
-                x = uniform(rs) * cap[g + 1]
-                q = int(x)
-                if q < start[g + 2] - start[g + 1]:
-                    j = perm[start[g + 1] + q]
-                    if x - q < pa[n[j], 1]:
-                        break
+                    u = uniform(rs) * G
+                    g = int(u)
+                    if u - g >= prob[qi, g]:
+                        g = alias[qi, g]
+                    x = uniform(rs) * cap[g + 1]
+                    q = int(x)
+                    if q < start[g + 2] - start[g + 1]:
+                        j = perm[start[g + 1] + q]
+                        if x - q < pa[n[j], 1]:
+                            break
             if j != i:
                 break
         H += 1.0
@@ -499,22 +556,28 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         n[i] = k - 1
         n[j] = m + 1
         full = False
-        a, b = seg[k], seg[k - 1]
-        if a != b:
-            _seg_move(perm, pos, start, i, a, False)
-            occ_o += E[b, 0] - E[a, 0]
-            occ_i += E[b, 1] - E[a, 1]
-            full = b > 0 and start[b + 1] - start[b] > cap[b]
-        a, b = seg[m], seg[m + 1]
-        if a != b:
-            _seg_move(perm, pos, start, j, a, True)
-            occ_o += E[b, 0] - E[a, 0]
-            occ_i += E[b, 1] - E[a, 1]
-            full = full or start[b + 1] - start[b] > cap[b]
+        if i != big:
+            a, b = seg[k], seg[k - 1]
+            if a != b:
+                _seg_move(perm, pos, start, i, a, False)
+                occ_o += E[b, 0] - E[a, 0]
+                occ_i += E[b, 1] - E[a, 1]
+                full = b > 0 and start[b + 1] - start[b] > cap[b]
+        elif k - 1 < floor:
+            full = True
+        if j != big:
+            a, b = seg[m], seg[m + 1]
+            if a != b:
+                _seg_move(perm, pos, start, j, a, True)
+                occ_o += E[b, 0] - E[a, 0]
+                occ_i += E[b, 1] - E[a, 1]
+                full = full or start[b + 1] - start[b] > cap[b]
         if full or occ_o < theta * env_o or occ_i < theta * env_i:
+            big = _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], So, big)
             G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
             stats[0] += 1
             env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
+            floor = n[big] // 2 if big >= 0 else 0
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
@@ -523,7 +586,10 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         Si += dSi
         S_oi += dS_oi
         S_mu += dS_mu
+    if big >= 0:  # the big box back among the bands: the state is left plain
+        _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], np.inf, big)
     stats[1] += draws
+    stats[2] += with_big
     clock[0] = H
     clock[1] = T
     clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu

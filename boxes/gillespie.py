@@ -283,7 +283,8 @@ class Hopper:
             self.pa = np.divide(w, self.E[seg], out=np.zeros_like(w), where=self.E[seg] > 0)
             self.prob, self.alias = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
             self.wbuf, self.idx = np.zeros(G), np.zeros((2, G), dtype=np.int64)
-            self.stats = np.zeros(2, dtype=np.int64)  # table builds, departure draws
+            self.stats = np.zeros(3, dtype=np.int64)  # table builds, departure draws, hops
+            # with a box out of the bands (_kernels.hop_chunk_bands)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))

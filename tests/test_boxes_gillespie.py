@@ -19,14 +19,17 @@ CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
      "fenwick"),
     ("biased", None, 8, 4, 12, "bands"), ("power", 0.5, 8, 4, 13, "bands"),
-    ("power", 1.5, 12, 3, 19, "bands"), ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
+    ("power", 1.5, 12, 3, 19, "bands"), ("power", 1.95, 20, 3, 21, "bands"),
+    ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
      "bands")])
 @pytest.mark.parametrize("average", ["hop", "time"])
 def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
-    (Bonferroni over the bins), for each sampler that applies (bands: classes 5..12 in
-    bands of two or three, where the drawn box is kept with its share)."""
+    (Bonferroni over the bins), for each sampler that applies (bands: classes 5..20 in
+    bands of two to four, where the drawn box is kept with its share; at power(1.95),
+    N = 20, M = 3, a box holding most of the weight is out of the bands in ~98 % of the
+    hops)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -91,9 +94,10 @@ def test_slots_state_stays_consistent(rates, beta):
                                               ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 2)])
 def test_bands_state_stays_consistent(rates, beta, nq):
     """After 10^5 hops (seed 8, N = 200, M = 25, k_max well into the ratio bands) the bands
-    sampler's state agrees with itself: c is the histogram of n, perm lists the boxes by
-    band (band segments from bstart, the empty boxes first), pos inverts perm, no band holds
-    more boxes than its capacity, and the tables were built more than once."""
+    sampler's state agrees with itself: c is the histogram of n, perm lists every box by
+    band (band segments from bstart, the empty boxes first; a box taken out of the bands is
+    put back when a call ends), pos inverts perm, and the tables were built more than
+    once."""
     N, M = 200, 25
     rng = np.random.default_rng(8)
     run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
@@ -106,7 +110,7 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     assert np.array_equal(run.c, np.bincount(n, minlength=N + 1))
     assert np.array_equal(run.seg[n[run.perm]], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
     assert np.array_equal(run.pos[run.perm], np.arange(M))
-    assert np.all(np.diff(run.bstart)[1:] <= run.bcap[1:])
+    assert run.bstart[-1] == M
     assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
 
 
@@ -142,13 +146,16 @@ def test_uniform_is_xoshiro256starstar():
     assert np.array_equal(got, expected)
 
 
-@pytest.mark.parametrize("beta, sampler", [(0.3, "slots"), (0.7, "slots"), (1.5, "bands")])
-def test_sampler_and_fenwick_agree_at_heavy_filling(beta, sampler):
+@pytest.mark.parametrize("beta, sampler, bins", [(0.3, "slots", 50), (0.7, "slots", 50),
+                                                 (1.5, "bands", 50), (1.95, "bands", 40)])
+def test_sampler_and_fenwick_agree_at_heavy_filling(beta, sampler, bins):
     """Power model, N = 5000, M = 500 (lambda = 10; k_max ~ 100 for beta < 1, where the
-    slots envelope is far from exact, ~10^3 for 1.5, across ~25 ratio bands), 4*10^6 hops
+    slots envelope is far from exact, ~10^3 for 1.5 and 1.95, across ~25 ratio bands, with
+    a box out of the bands whenever one holds most of the weight), 4*10^6 hops
     each, seeds 41 (slots or bands) and 42 (Fenwick): every bin visited in every chunk of
     both runs within the t_15 quantile at p = 0.001, Bonferroni over the bins, of the two
-    runs' combined block error."""
+    runs' combined block error, over more than ``bins`` bins (fewer classes are visited in
+    every chunk at 1.95)."""
     from scipy import stats
 
     runs = [boxes.simulate("power", 5000, 500, 4_000_000, beta=beta, rng=seed, sampler=s,
@@ -157,7 +164,7 @@ def test_sampler_and_fenwick_agree_at_heavy_filling(beta, sampler):
     use = np.flatnonzero(np.all([np.all(r.chunk_hop[:, :width] > 0, axis=0) for r in runs], axis=0))
     a, b = runs
     z = np.abs(a.f_hop[use] - b.f_hop[use]) / np.hypot(a.stderr_hop[use], b.stderr_hop[use])
-    assert use.size > 50 and z.max() < stats.t.ppf(1 - 0.001 / (2 * use.size), 15), z.max()
+    assert use.size > bins and z.max() < stats.t.ppf(1 - 0.001 / (2 * use.size), 15), z.max()
 
 
 def test_hop_and_time_averages_differ_as_derived():
