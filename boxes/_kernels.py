@@ -128,19 +128,19 @@ def _change(c, cls, d, H, T, acc):
 
 
 @njit(cache=True, inline="always")
-def _recount(c, k, l, H, T, wt, acc):
+def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
     """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Returns
-    the changes of the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb), which
-    the kernels keep in local variables (in an array, their stores and reloads cost ~15 %
-    of a hop)."""
+    the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb) updated, which the
+    kernels keep in local variables (in an array, their stores and reloads cost ~15 % of a
+    hop)."""
     _change(c, k, -1, H, T, acc)
     _change(c, k - 1, 1, H, T, acc)
     _change(c, l, -1, H, T, acc)
     _change(c, l + 1, 1, H, T, acc)
-    return ((wt[k - 1, 0] - wt[k, 0]) + (wt[l + 1, 0] - wt[l, 0]),
-            (wt[k - 1, 1] - wt[k, 1]) + (wt[l + 1, 1] - wt[l, 1]),
-            (wt[k - 1, 2] - wt[k, 2]) + (wt[l + 1, 2] - wt[l, 2]),
-            (wt[k - 1, 3] - wt[k, 3]) + (wt[l + 1, 3] - wt[l, 3]))
+    return (So + ((wt[k - 1, 0] - wt[k, 0]) + (wt[l + 1, 0] - wt[l, 0])),
+            Si + ((wt[k - 1, 1] - wt[k, 1]) + (wt[l + 1, 1] - wt[l, 1])),
+            S_oi + ((wt[k - 1, 2] - wt[k, 2]) + (wt[l + 1, 2] - wt[l, 2])),
+            S_mu + ((wt[k - 1, 3] - wt[k, 3]) + (wt[l + 1, 3] - wt[l, 3])))
 
 
 @njit(cache=True, inline="always")
@@ -200,11 +200,7 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths
         kmax = max(kmax, l + 1)
-        dSo, dSi, dS_oi, dS_mu = _recount(c, k, l, H, T, wt, acc)
-        So += dSo
-        Si += dSi
-        S_oi += dS_oi
-        S_mu += dS_mu
+        So, Si, S_oi, S_mu = _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu)
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
@@ -322,11 +318,7 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        dSo, dSi, dS_oi, dS_mu = _recount(c, k, m, H, T, wt, acc)
-        So += dSo
-        Si += dSi
-        S_oi += dS_oi
-        S_mu += dS_mu
+        So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
     clock[0] = H
     clock[1] = T
     clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
@@ -581,11 +573,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        dSo, dSi, dS_oi, dS_mu = _recount(c, k, m, H, T, wt, acc)
-        So += dSo
-        Si += dSi
-        S_oi += dS_oi
-        S_mu += dS_mu
+        So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
     if big >= 0:  # the big box back among the bands: the state is left plain
         _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], np.inf, big)
     stats[1] += draws

@@ -62,24 +62,30 @@ def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
         boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
 
 
+def _run_hopper(rates, beta, N, M, seed, sampler):
+    """A Hopper after 4 blocks of 25 000 hops from uniform placement."""
+    rng = np.random.default_rng(seed)
+    run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
+                           rng, sampler)
+    for _ in range(4):
+        run.start()
+        run.advance(25_000)
+    assert np.array_equal(run.c, np.bincount(run.n, minlength=N + 1))
+    assert np.array_equal(run.pos[run.perm], np.arange(M))
+    return run
+
+
 @pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), (CONST_OUT_LINEAR_IN, None)])
 def test_slots_state_stays_consistent(rates, beta):
     """After 10^5 hops (seed 7, N = 60, M = 25) the labelled state agrees with itself: c is
     the histogram of n, every particle's box holds it (bincount of slot = n), the empty
     boxes lead perm and pos inverts it, and each box's list holds exactly its particles."""
-    N, M = 60, 25
-    rng = np.random.default_rng(7)
-    run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
-                           rng, "slots")
-    for _ in range(4):
-        run.start()
-        run.advance(25_000)
+    M = 25
+    run = _run_hopper(rates, beta, 60, M, 7, "slots")  # checks c and pos
     n = run.n
-    assert np.array_equal(run.c, np.bincount(n, minlength=N + 1))
     assert np.array_equal(np.bincount(run.slot, minlength=M), n)
     Z = run.c[0]
     assert np.all(n[run.perm[:Z]] == 0) and np.all(n[run.perm[Z:]] > 0)
-    assert np.array_equal(run.pos[run.perm], np.arange(M))
     if run.lists:
         for b in range(M):
             members, p = [], run.head[b]
@@ -98,18 +104,11 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     band (band segments from bstart, the empty boxes first; a box taken out of the bands is
     put back when a call ends), pos inverts perm, and the tables were built more than
     once."""
-    N, M = 200, 25
-    rng = np.random.default_rng(8)
-    run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
-                           rng, "bands")
-    for _ in range(4):
-        run.start()
-        run.advance(25_000)
+    M = 25
+    run = _run_hopper(rates, beta, 200, M, 8, "bands")  # checks c and pos
     n = run.n
     assert run.nq == nq and run.k_max > 12
-    assert np.array_equal(run.c, np.bincount(n, minlength=N + 1))
     assert np.array_equal(run.seg[n[run.perm]], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
-    assert np.array_equal(run.pos[run.perm], np.arange(M))
     assert run.bstart[-1] == M
     assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
 
