@@ -155,6 +155,15 @@ def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out,
     return a_out * (So * (w_empty + w_occ) - a_in * S_oi), w_empty, w_occ, a_in
 
 
+@njit(cache=True, inline="always")
+def _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax):
+    """A kernel's end: the clocks, class sums and k_max back into ``clock`` and ``state``."""
+    clock[0] = H
+    clock[1] = T
+    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
+    state[1] = kmax
+
+
 @njit(cache=True)
 def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
               hops, rs, acc, clock):
@@ -210,11 +219,8 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
             _move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
         else:
             _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
-    clock[0] = H
-    clock[1] = T
-    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
     state[0] = cap
-    state[1] = kmax
+    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
     return code
 
 
@@ -319,10 +325,7 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
             continue
         kmax = max(kmax, m + 1)
         So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
-    clock[0] = H
-    clock[1] = T
-    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
-    state[1] = kmax
+    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
     return code
 
 
@@ -578,10 +581,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], np.inf, big)
     stats[1] += draws
     stats[2] += with_big
-    clock[0] = H
-    clock[1] = T
-    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
-    state[1] = kmax
+    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
     return code
 
 

@@ -168,10 +168,7 @@ def bands(N: int) -> np.ndarray:
     lo = [1, 2, 3, 4]
     while lo[-1] < N:
         lo.append(max(lo[-1] + 1, int(np.ceil(lo[-1] * BAND_RATIO))))
-    seg = np.zeros(N + 1, dtype=np.int64)
-    for s, k in enumerate(lo, start=1):
-        seg[k:] = s
-    return seg
+    return np.searchsorted(lo, np.arange(N + 1), side="right").astype(np.int64)
 
 
 def _band_shares(sr: SeparableRates) -> float:
@@ -225,8 +222,8 @@ class Hopper:
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
     with ``"bands"`` the boxes sorted by band (``perm`` in segments from ``bstart``, band
     ``seg[k]`` of class k), the capacities ``bcap``, the band envelopes ``E`` and shares
-    ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
-    :meth:`averages` closes the block.
+    ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums
+    reset), :meth:`advance` runs hops, :meth:`averages` closes the block.
     """
 
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
