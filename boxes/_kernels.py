@@ -131,8 +131,8 @@ def _change(c, cls, d, H, T, acc):
 def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
     """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Returns
     the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb) updated, which the
-    kernels keep in local variables (in an array, their stores and reloads cost ~15 % of a
-    hop)."""
+    kernels keep in local variables (in an array, their stores and reloads cost 15-25 % of
+    a slots hop)."""
     _change(c, k, -1, H, T, acc)
     _change(c, k - 1, 1, H, T, acc)
     _change(c, l, -1, H, T, acc)
@@ -370,10 +370,10 @@ def build_alias(w, prob, alias, small, large):
 @njit(cache=True)
 def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
     """Give every band a capacity (its boxes, plus, if it has any, slack worth
-    ``eps / occupied bands`` of the total departure envelope) and build the alias tables of ``cap E`` (``nq`` columns:
-    one when landing is departure's shape times a constant) over the bands up to the highest
-    occupied one. ``env`` = (table totals of departure and landing, the same of the boxes
-    present). Returns that number of bands."""
+    ``eps / occupied bands`` of the total departure envelope) and build the alias tables of
+    ``cap E`` (``nq`` columns: one when landing is departure's shape times a constant) over
+    the bands up to the highest occupied one. ``env`` = (table totals of departure and
+    landing, the same of the boxes present). Returns that number of bands."""
     G = cap.size - 1
     top = 1
     occ = 0
@@ -420,8 +420,8 @@ def _seg_move(perm, pos, start, b, s, up):
 def _set_big(perm, pos, start, seg, n, o, Etop, So, big):
     """Put the box ``big`` (or none, -1) back among the bands, then take out the fullest box
     if it holds more than half the departure weight ``So`` (o its weights, ``Etop`` their
-    largest per band): it is kept at
-    ``perm[M - 1]``, outside every band. Returns the box taken out, or -1."""
+    largest per band): it is kept at ``perm[M - 1]``, outside every band. Returns the box
+    taken out, or -1."""
     G = start.size - 2
     if big >= 0:  # back: last of the top band, then down to its own
         start[G + 1] += 1
@@ -465,10 +465,11 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
     most pairs otherwise, are never proposed. It goes back at the next rebuild (forced when
-    it has lost half its particles) and at the end of the call. ``wbuf``, ``idx``: scratch of
-    (1, 2) x bands; ``stats`` += (rebuilds, departure draws, hops with a big box). ``clock``, ``state``, ``wt``,
-    ``rs`` as in :func:`hop_chunk` (``state[0]`` unused). Returns 0, or -1 on an absorbing
-    state.
+    it has lost half its particles) and at the end of the call. ``wbuf``, ``idx``: scratch
+    of (1, 2) x bands; ``stats`` += (rebuilds, departure draws, hops with a big box).
+    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
+    Returns 0, or -1 on an absorbing state. The table rebuild is written out before and in
+    the loop: as a helper returning the new totals it cost ~5 % where rebuilds are frequent.
     """
     eps = 0.05
     theta = 0.8
@@ -511,7 +512,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
                 t = 0 if u < wA else (1 if u < wAB else 2)
             if t == 0:
                 i = big
-            else:
+            else:  # (the two draws written out: as an inlined helper, 1-3 % slower)
                 while True:  # departure: a band by its envelope, a slot, the box's share
                     draws += 1
                     u = uniform(rs) * G

@@ -210,7 +210,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     N, M = sr.o.size - 1, sr.e.size - 1
     light = N <= 2 * M
     if fits:
-        return "fenwick" if light and (M >= 50_000 or any(b not in (0.0, 1.0) for b in shapes)) else "slots"
+        rejects = any(b not in (0.0, 1.0) for b in shapes)
+        return "fenwick" if light and (M >= 50_000 or rejects) else "slots"
     return "bands" if not light and _band_shares(sr) >= 0.25 else "fenwick"
 
 
