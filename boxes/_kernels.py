@@ -329,7 +329,7 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     return code
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def build_alias(w, prob, alias, small, large):
     """Walker's alias table of the weights ``w`` (Vose's O(G) construction): draw g
     uniformly among the G entries and keep it if the fraction of the draw is below
@@ -341,8 +341,9 @@ def build_alias(w, prob, alias, small, large):
         tot += w[g]
     ns = 0
     nl = 0
+    scale = G / tot if tot > 0.0 else 0.0
     for g in range(G):
-        prob[g] = w[g] * G / tot if tot > 0.0 else 1.0
+        prob[g] = w[g] * scale if tot > 0.0 else 1.0
         alias[g] = g
         if prob[g] < 1.0:
             small[ns] = g
@@ -387,9 +388,7 @@ def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
     budget = eps * W / max(occ, 1)
     for s in range(1, G + 1):
         cnt = start[s + 1] - start[s]
-        cap[s] = 0
-        if cnt > 0 and E[s, 0] > 0.0:
-            cap[s] = cnt + int(min(budget / E[s, 0], 1e9))
+        cap[s] = cnt + int(min(budget * E[s, 2], 1e9)) if cnt > 0 else 0
     for q in range(nq):
         for s in range(1, top + 1):
             wbuf[s - 1] = cap[s] * E[s, q]
@@ -405,54 +404,57 @@ def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
 
 
 @njit(cache=True, inline="always")
-def _seg_move(perm, pos, start, b, s, up):
-    """Box b leaves band segment s of ``perm`` for s + 1 (``up``) or s - 1: it is swapped to
-    the segment's end (start) and the boundary moves past it."""
+def _seg_move(n, start, p, s, up):
+    """The box at place p of ``n`` leaves band segment s for s + 1 (``up``) or s - 1: it
+    changes places with the segment's end (start) and the boundary moves past it. Returns
+    its new place."""
     if up:
-        _swap(perm, pos, b, perm[start[s + 1] - 1])
         start[s + 1] -= 1
+        q = start[s + 1]
     else:
-        _swap(perm, pos, b, perm[start[s]])
+        q = start[s]
         start[s] += 1
+    n[p], n[q] = n[q], n[p]
+    return q
 
 
 @njit(cache=True)
-def _set_big(perm, pos, start, seg, n, o, Etop, So, big):
-    """Put the box ``big`` (or none, -1) back among the bands, then take out the fullest box
-    if it holds more than half the departure weight ``So`` (o its weights, ``Etop`` their
-    largest per band): it is kept at ``perm[M - 1]``, outside every band. Returns the box
-    taken out, or -1."""
+def _set_big(n, start, seg, o, Etop, So, big):
+    """Put the box at place ``big`` (or none, -1) back among the bands, then take out the
+    fullest box if it holds more than half the departure weight ``So`` (o its weights,
+    ``Etop`` their largest per band): it is kept at ``n[M - 1]``, outside every band.
+    Returns M - 1 if a box was taken out, else -1."""
     G = start.size - 2
     if big >= 0:  # back: last of the top band, then down to its own
         start[G + 1] += 1
         for s in range(G, seg[n[big]], -1):
-            _seg_move(perm, pos, start, big, s, False)
+            big = _seg_move(n, start, big, s, False)
     t = G
     while t > 1 and start[t + 1] == start[t]:
         t -= 1
     if not Etop[t] > 0.5 * So:  # no box of the top band can hold half the weight
         return -1
-    h = perm[start[t]]
+    h = start[t]
     for p in range(start[t], start[t + 1]):
-        if n[perm[p]] > n[h]:
-            h = perm[p]
+        if n[p] > n[h]:
+            h = p
     if n[h] < 8 or not o[n[h]] > 0.5 * So:
         return -1
-    for s in range(seg[n[h]], G + 1):  # up to the top band, then past its end
-        _seg_move(perm, pos, start, h, s, True)
+    for s in range(t, G + 1):  # up to the top band, then past its end
+        h = _seg_move(n, start, h, s, True)
     return h
 
 
 @njit(cache=True)
-def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt, e_tab,
-                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state,
-                    stats):
+def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt, e_tab, pin_tab,
+                    pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state, stats):
     """Advance ``hops`` hops in place, O(1) expected per hop, for any separable rates
     (convex ones included): composition-rejection over occupancy bands.
 
     The classes k >= 1 are cut into bands ``seg[k]`` (each k <= 4 its own, then ratio 1.25);
-    ``perm`` holds the boxes by band (segment s from ``start[s]``; s = 0 the empty boxes),
-    ``pos`` its inverse, ``n[b]`` the occupancies. Band s offers ``cap[s] >= `` its count of
+    ``n`` holds the occupancies sorted by band (segment s from ``start[s]``; s = 0 the
+    empty boxes): the boxes are exchangeable, so a box is its place in ``n``, a draw reads
+    one number and a band change swaps two. Band s offers ``cap[s] >= `` its count of
     slots, each of weight ``E[s, q] = max_{k in s} w_q(k)``; a draw picks a band from the
     alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
     it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
@@ -484,7 +486,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
     draws = 0
     with_big = 0
     code = 0
-    big = _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], So, big)
+    big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
     G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
     stats[0] += 1
     env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
@@ -522,7 +524,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
                     x = uniform(rs) * cap[g + 1]
                     q = int(x)  # the fraction of x is the acceptance uniform
                     if q < start[g + 2] - start[g + 1]:
-                        i = perm[start[g + 1] + q]
+                        i = start[g + 1] + q
                         if x - q < pa[n[i], 0]:
                             break
             if t == 1:
@@ -531,7 +533,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
                 while True:  # landing: a uniform empty box, or an occupied one as above
                     u = uniform(rs) * (w_empty + w_env)
                     if u < w_empty:
-                        j = perm[min(int(u / w_empty * Z), Z - 1)]
+                        j = min(int(u / w_empty * Z), Z - 1)
                         break
                     u = uniform(rs) * G
                     g = int(u)
@@ -540,7 +542,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
                     x = uniform(rs) * cap[g + 1]
                     q = int(x)
                     if q < start[g + 2] - start[g + 1]:
-                        j = perm[start[g + 1] + q]
+                        j = start[g + 1] + q
                         if x - q < pa[n[j], 1]:
                             break
             if j != i:
@@ -555,7 +557,8 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         if i != big:
             a, b = seg[k], seg[k - 1]
             if a != b:
-                _seg_move(perm, pos, start, i, a, False)
+                if j == _seg_move(n, start, i, a, False):  # j's box took i's place
+                    j = i
                 occ_o += E[b, 0] - E[a, 0]
                 occ_i += E[b, 1] - E[a, 1]
                 full = b > 0 and start[b + 1] - start[b] > cap[b]
@@ -564,12 +567,12 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         if j != big:
             a, b = seg[m], seg[m + 1]
             if a != b:
-                _seg_move(perm, pos, start, j, a, True)
+                _seg_move(n, start, j, a, True)
                 occ_o += E[b, 0] - E[a, 0]
                 occ_i += E[b, 1] - E[a, 1]
                 full = full or start[b + 1] - start[b] > cap[b]
         if full or occ_o < theta * env_o or occ_i < theta * env_i:
-            big = _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], So, big)
+            big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
             G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
             stats[0] += 1
             env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
@@ -579,7 +582,7 @@ def hop_chunk_bands(c, n, perm, pos, start, cap, seg, E, pa, prob, alias, wbuf, 
         kmax = max(kmax, m + 1)
         So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
     if big >= 0:  # the big box back among the bands: the state is left plain
-        _set_big(perm, pos, start, seg, n, wt[:, 0], E[:, 0], np.inf, big)
+        _set_big(n, start, seg, wt[:, 0], E[:, 0], np.inf, big)
     stats[1] += draws
     stats[2] += with_big
     _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)

@@ -221,8 +221,8 @@ class Hopper:
     ``c[k]``: boxes holding k particles; with ``sampler = "slots"`` also the labelled
     boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
-    with ``"bands"`` the boxes sorted by band (``perm`` in segments from ``bstart``, band
-    ``seg[k]`` of class k), the capacities ``bcap``, the band envelopes ``E`` and shares
+    with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
+    ``seg[k]`` of class k; a box is its place in ``n``), the capacities ``bcap``, the band envelopes ``E`` and shares
     ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums
     reset), :meth:`advance` runs hops, :meth:`averages` closes the block.
     """
@@ -260,12 +260,9 @@ class Hopper:
             self.h_in = None if self.beta_in in exact else sr.iw / sr.iw[1]
             self.env = np.zeros(8)
         elif self.sampler == "bands":
-            self.n = n.astype(np.int32)
+            self.n = np.sort(n).astype(np.int32)  # by band: a box is its place (exchangeable)
             self.seg = seg = bands(N)
             G = int(seg[-1])
-            self.perm = np.argsort(seg[n], kind="stable").astype(np.int32)  # boxes by band
-            self.pos = np.empty(M, dtype=np.int32)
-            self.pos[self.perm] = np.arange(M, dtype=np.int32)
             self.bstart = np.zeros(G + 2, dtype=np.int64)
             self.bstart[1:] = np.cumsum(np.bincount(seg[n], minlength=G + 1))
             self.bcap = np.zeros(G + 1, dtype=np.int64)
@@ -276,9 +273,11 @@ class Hopper:
             if self.nq == 1:
                 sr.iw[N] = r * sr.o[N]
             w = np.column_stack((sr.o, sr.iw))
-            self.E = np.zeros((G + 1, 2))
-            self.E[1:] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
-            self.pa = np.divide(w, self.E[seg], out=np.zeros_like(w), where=self.E[seg] > 0)
+            self.E = np.zeros((G + 1, 3))  # band envelopes of (o, iw), and 1 / E_o (0 for 0)
+            self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
+            np.divide(1.0, self.E[:, 0], out=self.E[:, 2], where=self.E[:, 0] > 0)
+            Es = self.E[seg, :2]
+            self.pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
             self.prob, self.alias = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
             self.wbuf, self.idx = np.zeros(G), np.zeros((2, G), dtype=np.int64)
             self.stats = np.zeros(3, dtype=np.int64)  # table builds, departure draws, hops
@@ -327,7 +326,7 @@ class Hopper:
                 sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
         elif self.sampler == "bands":
             code = _kernels.hop_chunk_bands(
-                self.c, self.n, self.perm, self.pos, self.bstart, self.bcap, self.seg, self.E,
+                self.c, self.n, self.bstart, self.bcap, self.seg, self.E,
                 self.pa, self.prob, self.alias, self.wbuf, self.idx, self.nq, self.wt, sr.e,
                 sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc,
                 self.clock, self.state, self.stats)

@@ -71,7 +71,8 @@ def _run_hopper(rates, beta, N, M, seed, sampler):
         run.start()
         run.advance(25_000)
     assert np.array_equal(run.c, np.bincount(run.n, minlength=N + 1))
-    assert np.array_equal(run.pos[run.perm], np.arange(M))
+    if sampler == "slots":
+        assert np.array_equal(run.pos[run.perm], np.arange(M))
     return run
 
 
@@ -100,15 +101,13 @@ def test_slots_state_stays_consistent(rates, beta):
                                               ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 2)])
 def test_bands_state_stays_consistent(rates, beta, nq):
     """After 10^5 hops (seed 8, N = 200, M = 25, k_max well into the ratio bands) the bands
-    sampler's state agrees with itself: c is the histogram of n, perm lists every box by
-    band (band segments from bstart, the empty boxes first; a box taken out of the bands is
-    put back when a call ends), pos inverts perm, and the tables were built more than
-    once."""
+    sampler's state agrees with itself: c is the histogram of n, n holds every box in its
+    band's segment (from bstart, the empty boxes first; a box taken out of the bands is put
+    back when a call ends), and the tables were built more than once."""
     M = 25
-    run = _run_hopper(rates, beta, 200, M, 8, "bands")  # checks c and pos
-    n = run.n
+    run = _run_hopper(rates, beta, 200, M, 8, "bands")  # checks c
     assert run.nq == nq and run.k_max > 12
-    assert np.array_equal(run.seg[n[run.perm]], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
+    assert np.array_equal(run.seg[run.n], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
     assert run.bstart[-1] == M
     assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
 
