@@ -214,14 +214,19 @@ def from_expression(expr) -> Force:
     force = Force(lambda u: fn(u), f"{text}", gamma=gamma)  # checks antisymmetry, dissipation
     if gamma is not None:
         return linear(gamma)
+
+    def g(u):
+        """sign(u) g(|u|): odd to the last bit (numpy's power, e.g. its AVX-512 build, is
+        not: (-u)**3 and -(u**3) may differ by an ulp)."""
+        return np.sign(u) * fn(np.abs(u))
     # antisymmetric and a polynomial for u > 0: g = sign(u) poly(|u|), summed exactly by sorting
     positive = sympy.Symbol("x", positive=True)
     e_pos = sympy.expand(sympy.simplify(e.subs(U, positive)))
     if e_pos.is_polynomial(positive) and sympy.degree(e_pos, positive) <= MAX_SORTED_DEGREE:
         coeffs = sympy.Poly(e_pos, positive).all_coeffs()[::-1]
         c = -np.array([float(k) for k in coeffs])
-        return Force(force.g, force.name, pieces=Pieces(math.inf, c, c))
-    return force
+        return Force(g, force.name, pieces=Pieces(math.inf, c, c))
+    return Force(g, force.name)
 
 
 def from_function(fn: Callable, name: str | None = None) -> Force:

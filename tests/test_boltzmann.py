@@ -46,7 +46,10 @@ def test_pdf_is_normalised_and_positive(d, gamma, r, T_F):
     np.testing.assert_allclose(R.cdf(v[[0, -1]]), [0.0, 1.0], atol=1e-14)
     assert list(R.cdf([-np.inf, np.inf])) == [0.0, 1.0]
     edges = np.linspace(-30, 30, 61) * math.sqrt(R.T)
-    assert (R.bin_means(edges) * np.diff(edges)).sum() == pytest.approx(1.0, abs=1e-14)
+    # to round-off: F at the two ends (each within 1e-14 of 0 and 1, above) and one ulp per
+    # bin for the quotient, the product and the sum
+    bound = 2e-14 + 3 * edges.size * np.finfo(float).eps
+    assert (R.bin_means(edges) * np.diff(edges)).sum() == pytest.approx(1.0, abs=bound)
 
 
 def _numeric_taylor(R):
