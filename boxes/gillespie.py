@@ -193,7 +193,9 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     (O(log k_max)) for any separable rates. ``"auto"`` takes slots where it applies, except
     at light filling (N <= 2M) when slots would reject (a beta other than 0, 1) or
     M >= 5*10^4: there the class tree is short and in cache while the labelled boxes are
-    not, and Fenwick was measured faster. Other rates (convex power among them) get bands at
+    not, and Fenwick was measured faster; and except with rejection at N >= 5*10^5, where
+    each draw reads the 4N-byte particle array out of cache and bands, reading arrays of M,
+    was measured 1.4-2.5x faster on an Intel Xeon (0.94-1.04x on an AMD EPYC). Other rates (convex power among them) get bands at
     heavy filling (N > 2M) where no band's rates vary by more than 4x (a drawn box is kept
     with probability >= 1/4), else Fenwick (benchmarks/boxes.md)."""
     if sampler not in SAMPLERS:
@@ -211,7 +213,9 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     light = N <= 2 * M
     if fits:
         rejects = any(b not in (0.0, 1.0) for b in shapes)
-        return "fenwick" if light and (M >= 50_000 or rejects) else "slots"
+        if light:
+            return "fenwick" if M >= 50_000 or rejects else "slots"
+        return "bands" if rejects and N >= 500_000 else "slots"
     return "bands" if not light and _band_shares(sr) >= 0.25 else "fenwick"
 
 

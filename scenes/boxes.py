@@ -57,9 +57,9 @@ PARAMS = {
                  doc="exact: mean-field (M -> infinity) law or the finite system's"),
     "sampler": Param(str, "auto", choices=boxes.gillespie.SAMPLERS,
                      doc="gillespie: 'slots' O(1) per hop (W_out, W_in = g m^beta with "
-                         "0 <= beta <= 1), 'fenwick' O(log k_max) for any separable rates, "
-                         "'auto' slots where it applies, Fenwick at light filling (N <= 2M) "
-                         "with rejection (beta not 0, 1) or M >= 5e4"),
+                         "0 <= beta <= 1), 'bands' O(1) and 'fenwick' O(log k_max) for any "
+                         "separable rates, 'auto' the one measured fastest "
+                         "(boxes.gillespie.sampler_for)"),
 }
 
 OBSERVABLES = {
