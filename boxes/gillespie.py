@@ -195,9 +195,10 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     M >= 5*10^4: there the class tree is short and in cache while the labelled boxes are
     not, and Fenwick was measured faster; and except with rejection at N >= 5*10^5, where
     each draw reads the 4N-byte particle array out of cache and bands, reading arrays of M,
-    was measured 1.4-2.5x faster on an Intel Xeon (0.94-1.04x on an AMD EPYC). Other rates (convex power among them) get bands at
-    heavy filling (N > 2M) where no band's rates vary by more than 4x (a drawn box is kept
-    with probability >= 1/4), else Fenwick (benchmarks/boxes.md)."""
+    was measured 1.4-2.6x faster on an Intel Xeon (0.94-1.04x on an AMD EPYC). Other rates
+    (convex power among them) get bands at heavy filling (N > 2M) where no band's rates vary
+    by more than 4x (a drawn box is kept with probability >= 1/4), else Fenwick
+    (benchmarks/boxes.md)."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)
@@ -226,8 +227,8 @@ class Hopper:
     boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
     with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
-    ``seg[k]`` of class k; a box is its place in ``n``), the capacities ``bcap``, the band envelopes ``E`` and shares
-    ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums
+    ``seg[k]`` of class k; a box is its place in ``n``), the capacities ``bcap``, the band
+    envelopes ``E`` and shares ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums
     reset), :meth:`advance` runs hops, :meth:`averages` closes the block.
     """
 
