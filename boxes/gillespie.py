@@ -228,8 +228,9 @@ class Hopper:
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
     with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
     ``seg[k]`` of class k; a box is its place in ``n``), the capacities ``bcap``, the band
-    envelopes ``E`` and shares ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a block of hops (running sums
-    reset), :meth:`advance` runs hops, :meth:`averages` closes the block.
+    envelopes ``E`` and shares ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a
+    block of hops (running sums reset), :meth:`advance` runs hops, :meth:`averages` closes
+    the block.
     """
 
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,

@@ -219,6 +219,7 @@ def from_expression(expr) -> Force:
         """sign(u) g(|u|): odd to the last bit (numpy's power, e.g. its AVX-512 build, is
         not: (-u)**3 and -(u**3) may differ by an ulp)."""
         return np.sign(u) * fn(np.abs(u))
+
     # antisymmetric and a polynomial for u > 0: g = sign(u) poly(|u|), summed exactly by sorting
     positive = sympy.Symbol("x", positive=True)
     e_pos = sympy.expand(sympy.simplify(e.subs(U, positive)))

@@ -45,8 +45,9 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 20, 5, "bands", False),
     ({"W_in": "1/M", "W_out": "m**12/N"}, None, 20, 5, "fenwick", False),
     ("power", 0.5, 20, 10, "fenwick", True), ("biased", None, 10 ** 5, 10 ** 5, "fenwick", True),
-    ("biased", None, 10 ** 4, 10 ** 4, "slots", True), ("power", 0.5, 10 ** 6, 10 ** 4, "bands", True),
-    ("biased", None, 10 ** 6, 10 ** 4, "slots", True), ("power", 0.5, 10 ** 5, 10 ** 4, "slots", True)])
+    ("biased", None, 10 ** 4, 10 ** 4, "slots", True),
+    ("power", 0.5, 10 ** 6, 10 ** 4, "bands", True), ("biased", None, 10 ** 6, 10 ** 4, "slots", True),
+    ("power", 0.5, 10 ** 5, 10 ** 4, "slots", True)])
 def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
     """Slots exactly where they apply (W_out and W_in both g m^beta, 0 <= beta <= 1); auto
     takes Fenwick at light filling (N <= 2M) with rejection or M >= 5*10^4, and bands at
