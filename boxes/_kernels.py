@@ -28,7 +28,8 @@ hop clock every term is an integer below 2^53, so those sums are exact.
 from __future__ import annotations
 
 import numpy as np
-from numba import njit, uint64
+from numba import njit, types, uint64
+from numba.extending import overload
 
 
 @njit(cache=True, inline="always")
@@ -112,11 +113,25 @@ def _move(tree, cap, a, da0, da1, b, db0, db1):
         i += i & -i
 
 
-@njit(cache=True)
 def _powmu(mu, p):
-    if p == 0.0:
-        return 1.0
-    return mu if p == 1.0 else mu ** p
+    """``mu^p`` (compiled by :func:`_powmu_impl`)."""
+    return mu ** p
+
+
+@overload(_powmu)
+def _powmu_impl(mu, p):
+    """An integer ``0 <= p < 8`` (``gillespie.separable`` gives integral exponents as int)
+    by products, any other ``p`` by libm's pow: the type decides at compile time. Branches
+    on a float ``p`` kept pow in the hop: LLVM folds ``mu if p == 1 else mu ** p`` into
+    ``pow(mu, p)`` (equal at p = 1), called for each exponent in every hop, p = 0 too (for
+    the unbiased model's three, 40 % of a slots hop); with pow left on a branch only, the
+    spills around that call still cost ~10 %."""
+    if isinstance(p, types.Integer):
+        def by_products(mu, p):
+            m2 = mu * mu
+            return (mu if p & 1 else 1.0) * (m2 if p & 2 else 1.0) * (m2 * m2 if p & 4 else 1.0)
+        return by_products
+    return lambda mu, p: mu ** p
 
 
 @njit(cache=True, inline="always")
@@ -144,13 +159,15 @@ def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
 
 
 @njit(cache=True, inline="always")
-def _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu):
+def _hop_rate(Z, So, Si, S_oi, S_mu, e_Z, pin_Z, pout_Z, p_e, p_in, p_out, use_mu):
     """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
-    the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)``."""
+    the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)`` and the
+    rate tables at ``Z`` (given as numbers: with the tables, numba counts references to
+    them around the branches of :func:`_powmu` in every hop)."""
     mu = 1.0 / S_mu if use_mu else 1.0
-    a_in = pin_tab[Z] * _powmu(mu, p_in)
-    a_out = pout_tab[Z] * _powmu(mu, p_out)
-    w_empty = e_tab[Z] * _powmu(mu, p_e) * Z
+    a_in = pin_Z * _powmu(mu, p_in)
+    a_out = pout_Z * _powmu(mu, p_out)
+    w_empty = e_Z * _powmu(mu, p_e) * Z
     w_occ = a_in * Si
     return a_out * (So * (w_empty + w_occ) - a_in * S_oi), w_empty, w_occ, a_in
 
@@ -183,8 +200,9 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
     So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
     code = 0
     for _ in range(hops):
-        lam, w_empty, w_occ, a_in = _hop_rate(c[0], So, Si, S_oi, S_mu, e_tab, pin_tab,
-                                              pout_tab, p_e, p_in, p_out, use_mu)
+        Z = c[0]
+        lam, w_empty, w_occ, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z],
+                                              pout_tab[Z], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -263,8 +281,8 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     code = 0
     for _ in range(hops):
         Z = c[0]
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e,
-                                          p_in, p_out, use_mu)
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z], pout_tab[Z],
+                                          p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -493,8 +511,8 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     floor = n[big] // 2 if big >= 0 else 0
     for _ in range(hops):
         Z = start[1]
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab, pin_tab, pout_tab, p_e,
-                                          p_in, p_out, use_mu)
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z], pout_tab[Z],
+                                          p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break

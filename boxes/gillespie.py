@@ -28,9 +28,9 @@ class SeparableRates:
     e: np.ndarray
     pin: np.ndarray
     pout: np.ndarray
-    p_e: float
-    p_in: float
-    p_out: float
+    p_e: int | float
+    p_in: int | float
+    p_out: int | float
     use_mu: bool
 
 
@@ -53,13 +53,15 @@ def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
         return rates.w_out(kk, p0, mu, N, M)
 
     def power_of_mu(w, kk):
-        """p in W = g mu^p h, from doubling mu (0 when mu is not used)."""
+        """p in W = g mu^p h, from doubling mu (0 when mu is not used); an int for 0..7,
+        which the kernels raise mu to by products instead of libm's pow."""
         if not use_mu:
-            return 0.0
+            return 0
         a, b = float(w(kk, ref, 1.0)), float(w(kk, ref, 2.0))
-        return float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
+        p = float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
+        return round(p) if abs(p - round(p)) < 1e-9 and 0 <= round(p) < 8 else p
 
-    p_in = power_of_mu(win, 1.0) if N > 1 else 0.0
+    p_in = power_of_mu(win, 1.0) if N > 1 else 0
     p_out = power_of_mu(wout, 1.0)
     p_e = power_of_mu(win, 0.0)
     iw = win(k, ref, 1.0)

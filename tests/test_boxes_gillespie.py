@@ -3,11 +3,18 @@ import numpy as np
 import pytest
 from hypothesis import given
 from hypothesis import strategies as st
+from numba import njit
 
 import boxes
 from boxes import _kernels, gillespie
 
 CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
+# the normaliser mu raised to a non-integral power (libm's pow in the kernels) and to 3 (by
+# products; mu is not constant: mu_beta != 1): W_out's power of mu only weights the time average
+MU_HALF = boxes.RateModel("mu^1/2", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*sqrt(m), True))",
+                          "sqrt(mu*m)", mu_beta=0.5)
+MU_CUBED = boxes.RateModel("mu^3", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*m**2, True))", "mu**3*m",
+                           mu_beta=2.0)
 
 
 @pytest.mark.parametrize("rates, beta, N, M, seed, sampler", [
@@ -22,14 +29,14 @@ CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))
     ("power", 1.5, 12, 3, 19, "bands"), ("power", 1.95, 20, 3, 21, "bands"),
     ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
-     "bands")])
+     "bands"), (MU_HALF, None, 8, 4, 22, "fenwick"), (MU_CUBED, None, 9, 3, 23, "bands")])
 @pytest.mark.parametrize("average", ["hop", "time"])
 def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
     (Bonferroni over the bins), for each sampler that applies (bands: classes 5..20 in
     bands of two to four, where the drawn box is kept with its share; at power(1.95),
     N = 20, M = 3, a box holding most of the weight is out of the bands in ~98 % of the
-    hops)."""
+    hops; the two models in mu give the kernels mu^p by pow and by products)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -113,6 +120,20 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     assert np.array_equal(run.seg[run.n], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
     assert run.bstart[-1] == M
     assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
+
+
+@njit
+def _power_of_mu(mu, p):
+    return _kernels._powmu(mu, p)
+
+
+@given(mu=st.floats(1e-12, 1e3), p=st.integers(0, 7))
+def test_integer_powers_of_mu_by_products(mu, p):
+    """mu^p for the int exponents gillespie.separable gives (0..7): at most three roundings
+    in the products and one in the product of those, against the float pow (and the same
+    mu to a float power, by pow)."""
+    assert np.isclose(_power_of_mu(mu, p), mu ** p, rtol=8 * np.finfo(float).eps, atol=0)
+    assert _power_of_mu(mu, p + 0.5) == mu ** (p + 0.5)
 
 
 @given(w=st.lists(st.floats(0.0, 1e6), min_size=1, max_size=70).filter(lambda w: sum(w) > 0))
