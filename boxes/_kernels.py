@@ -41,8 +41,9 @@ def _rotl(x, k):
 def uniform(s):
     """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
     "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
-    ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs ~1 ns against
-    ~5.7 ns for numba's ``Generator.random()`` (a call through the bit generator)."""
+    ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
+    EPYC and 4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7 ns for numba's
+    ``Generator.random()`` (a call through the bit generator)."""
     s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
     out = _rotl(s1 * uint64(5), 7) * uint64(9)
     t = s1 << uint64(17)
@@ -122,10 +123,11 @@ def _powmu(mu, p):
 def _powmu_impl(mu, p):
     """An integer ``0 <= p < 8`` (``gillespie.separable`` gives integral exponents as int)
     by products, any other ``p`` by libm's pow: the type decides at compile time. Branches
-    on a float ``p`` kept pow in the hop: LLVM folds ``mu if p == 1 else mu ** p`` into
-    ``pow(mu, p)`` (equal at p = 1), called for each exponent in every hop, p = 0 too (for
-    the unbiased model's three, 40 % of a slots hop); with pow left on a branch only, the
-    spills around that call still cost ~10 %."""
+    on a float ``p`` kept pow in the hop: ``1 if p == 0 else (mu if p == 1 else mu ** p)``
+    was compiled into a pow call whenever p != 1, the test p == 0 made a select after it
+    (pow is free of side effects), for each exponent in every hop; for the unbiased model's
+    three, 40 % of a slots hop. With pow left on a branch that is never taken, the spills
+    around the call still cost ~10 %."""
     if isinstance(p, types.Integer):
         def by_products(mu, p):
             m2 = mu * mu
@@ -163,11 +165,14 @@ def _hop_rate(Z, So, Si, S_oi, S_mu, e_Z, pin_Z, pout_Z, p_e, p_in, p_out, use_m
     """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
     the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)`` and the
     rate tables at ``Z`` (given as numbers: with the tables, numba counts references to
-    them around the branches of :func:`_powmu` in every hop)."""
-    mu = 1.0 / S_mu if use_mu else 1.0
-    a_in = pin_Z * _powmu(mu, p_in)
-    a_out = pout_Z * _powmu(mu, p_out)
-    w_empty = e_Z * _powmu(mu, p_e) * Z
+    them around the branches of :func:`_powmu` in every hop). Without mu (whose exponents
+    are then 0) nothing is raised: the products cost 10-25 % of an unbiased or biased hop."""
+    a_in, a_out, w_empty = pin_Z, pout_Z, e_Z * Z
+    if use_mu:  # (else the exponents are 0)
+        mu = 1.0 / S_mu
+        a_in *= _powmu(mu, p_in)
+        a_out *= _powmu(mu, p_out)
+        w_empty *= _powmu(mu, p_e)
     w_occ = a_in * Si
     return a_out * (So * (w_empty + w_occ) - a_in * S_oi), w_empty, w_occ, a_in
 
