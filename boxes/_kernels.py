@@ -164,9 +164,10 @@ def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
 def _hop_rate(Z, So, Si, S_oi, S_mu, e_Z, pin_Z, pout_Z, p_e, p_in, p_out, use_mu):
     """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
     the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)`` and the
-    rate tables at ``Z`` (given as numbers: with the tables, numba counts references to
-    them around the branches of :func:`_powmu` in every hop). Without mu (whose exponents
-    are then 0) nothing is raised: the products cost 10-25 % of an unbiased or biased hop."""
+    rate tables' values at ``Z`` (numbers, not the tables: with the tables and branches in
+    here, numba kept their reference counts in every hop; benchmarks/boxes.md). Without mu
+    (whose exponents are then 0) nothing is raised: the products cost 10-25 % of an
+    unbiased or biased hop."""
     a_in, a_out, w_empty = pin_Z, pout_Z, e_Z * Z
     if use_mu:  # (else the exponents are 0)
         mu = 1.0 / S_mu

@@ -59,7 +59,8 @@ def separable(rates: RateModel, N: int, M: int) -> SeparableRates:
             return 0
         a, b = float(w(kk, ref, 1.0)), float(w(kk, ref, 2.0))
         p = float(np.log2(b / a)) if a > 0 and b > 0 else 0.0
-        return round(p) if abs(p - round(p)) < 1e-9 and 0 <= round(p) < 8 else p
+        q = round(p)
+        return q if abs(p - q) < 1e-9 and 0 <= q < 8 else p
 
     p_in = power_of_mu(win, 1.0) if N > 1 else 0
     p_out = power_of_mu(wout, 1.0)
