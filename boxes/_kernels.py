@@ -28,13 +28,33 @@ hop clock every term is an integer below 2^53, so those sums are exact.
 from __future__ import annotations
 
 import numpy as np
+from llvmlite import ir
 from numba import njit, types, uint64
-from numba.extending import overload
+from numba.core import cgutils
+from numba.extending import intrinsic, overload
 
 
 @njit(cache=True, inline="always")
 def _rotl(x, k):
     return (x << uint64(k)) | (x >> uint64(64 - k))
+
+
+@njit(cache=True, inline="always")
+def _out(s1):
+    """xoshiro256**'s output from the state word s[1], as a double on [0, 1) (53 bits)."""
+    return ((_rotl(s1 * uint64(5), 7) * uint64(9)) >> uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, inline="always")
+def _step(s0, s1, s2, s3):
+    """xoshiro256**'s state transition."""
+    t = s1 << uint64(17)
+    s2 ^= s0
+    s3 ^= s1
+    s1 ^= s2
+    s0 ^= s3
+    s2 ^= t
+    return s0, s1, s2, _rotl(s3, 45)
 
 
 @njit(cache=True, inline="always")
@@ -45,15 +65,38 @@ def uniform(s):
     EPYC and 3.3-4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-9.4 ns for numba's
     ``Generator.random()`` (a call through the bit generator)."""
     s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
-    out = _rotl(s1 * uint64(5), 7) * uint64(9)
-    t = s1 << uint64(17)
-    s2 ^= s0
-    s3 ^= s1
-    s1 ^= s2
-    s0 ^= s3
-    s2 ^= t
-    s[0], s[1], s[2], s[3] = s0, s1, s2, _rotl(s3, 45)
-    return (out >> uint64(11)) * (1.0 / 9007199254740992.0)
+    s[0], s[1], s[2], s[3] = _step(s0, s1, s2, s3)
+    return _out(s1)
+
+
+@njit(cache=True, inline="always")
+def _peek(s):
+    """The next three uniforms :func:`uniform` will give, the state ``s`` left as it is
+    (the output is a function of the state before the step)."""
+    s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
+    u1 = _out(s1)
+    s0, s1, s2, s3 = _step(s0, s1, s2, s3)
+    u2 = _out(s1)
+    s0, s1, s2, s3 = _step(s0, s1, s2, s3)
+    return u1, u2, _out(s1)
+
+
+@intrinsic
+def _prefetch(typingctx, arr, i):
+    """Ask the CPU to bring ``arr[i]`` into its caches (LLVM's prefetch: no load to wait
+    for, no fault on any address, no effect on any value)."""
+    def codegen(context, builder, signature, args):
+        aryty = signature.args[0]
+        ary = context.make_array(aryty)(context, builder, args[0])
+        ptr = cgutils.get_item_pointer(context, builder, aryty, ary, [args[1]],
+                                       wraparound=False)
+        i8p, i32 = ir.IntType(8).as_pointer(), ir.IntType(32)
+        fn = cgutils.get_or_insert_function(
+            builder.module, ir.FunctionType(ir.VoidType(), [i8p, i32, i32, i32]),
+            "llvm.prefetch.p0")
+        builder.call(fn, [builder.bitcast(ptr, i8p), i32(0), i32(3), i32(1)])  # read, keep
+        return context.get_dummy_value()
+    return types.void(arr, i), codegen
 
 
 @njit(cache=True)
@@ -257,8 +300,8 @@ def _swap(perm, pos, a, b):
 
 
 @njit(cache=True)
-def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_tab, pin_tab,
-                    pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state):
+def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_tab,
+                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state):
     """Advance ``hops`` hops in place, O(1) expected per hop, for rates whose m-dependence
     on m >= 1 is bounded by a line: W_out(m) = g o1 h_out(m) with h_out(m) <= A_o + B_o m,
     W_in likewise; ``env = (A_o, B_o, A_i, B_i, 1/A_o, 1/B_o, 1/A_i, 1/B_i)`` (0 for 1/0).
@@ -273,8 +316,8 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
     j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or, when
     departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
     otherwise): the particles are exchangeable, only the multiset of ``slot`` matters.
-    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
-    Returns 0, or -1 on an absorbing state.
+    ``ahead``: prefetch the next hop's first reads, for arrays out of the core's cache. ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk`
+    (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
     """
     M = n.size
     N = slot.size
@@ -326,6 +369,24 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, h_out, h_in, wt, e_ta
                     and not uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]):
                 continue
             break
+        if ahead:  # prefetch what the next hop will read first, from its next uniforms and
+            # this hop's weights: a guess (the weights change, a rejection draws more) that
+            # changes no value (written out: as a helper, numba kept reference counts)
+            u1, u2, u3 = _peek(rs)
+            x = u1 * W_o
+            if A_o > 0.0:
+                _prefetch(perm, Z + max(min(int(x * inv[0]), occ - 1), 0))
+            if B_o > 0.0:
+                _prefetch(slot, max(min(int((x - A_o * occ) * inv[1]), N - 1), 0))
+            x = u2 * (w_empty + w_env)
+            if x < w_empty:
+                _prefetch(perm, min(int(x / w_empty * Z), Z - 1))
+            else:
+                x = u3 * W_i
+                if A_i > 0.0:
+                    _prefetch(perm, Z + max(min(int(x * inv[2]), occ - 1), 0))
+                if B_i > 0.0:
+                    _prefetch(slot, max(min(int((x - A_i * occ) * inv[3]), N - 1), 0))
         H += 1.0
         T += 1.0 / lam
         k = n[i]

@@ -162,6 +162,7 @@ def _exponents(sr: SeparableRates) -> tuple[float | None, float | None]:
 
 
 SAMPLERS = ("auto", "slots", "bands", "fenwick")
+PREFETCH_BYTES = 2 ** 20  # slots prefetches beyond this size of the arrays its draws read
 BAND_RATIO = 1.25  # occupancy bands of the "bands" sampler: k = 1..4 each alone, then this ratio
 
 
@@ -268,6 +269,10 @@ class Hopper:
             self.h_out = None if self.beta_out in exact else sr.o / sr.o[1]
             self.h_in = None if self.beta_in in exact else sr.iw / sr.iw[1]
             self.env = np.zeros(8)
+            # prefetch the next hop's reads when the arrays the draws read (perm, pos, n, and
+            # slot if a draw picks a particle) exceed a core's L2 (benchmarks/boxes.md)
+            drawn = 4 * (3 * M + (N if self.beta_out > 0.0 or self.beta_in > 0.0 else 0))
+            self.ahead = drawn > PREFETCH_BYTES
         elif self.sampler == "bands":
             self.n = np.sort(n).astype(np.int32)  # by band: a box is its place (exchangeable)
             self.seg = seg = bands(N)
@@ -331,7 +336,7 @@ class Hopper:
         if self.sampler == "slots":
             code = _kernels.hop_chunk_slots(
                 self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
-                self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
+                self.ahead, self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
                 sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
         elif self.sampler == "bands":
             code = _kernels.hop_chunk_bands(

@@ -7,6 +7,7 @@ from numba import njit
 
 import boxes
 from boxes import _kernels, gillespie
+from boxes._kernels import _peek
 
 CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
 # the normaliser mu raised to a non-integral power (libm's pow in the kernels) and to 3 (by
@@ -166,6 +167,46 @@ def test_uniform_is_xoshiro256starstar():
                          0x1803045C219E48]) / 2.0 ** 53
     got = [_kernels.uniform(s) for _ in range(5)]
     assert np.array_equal(got, expected)
+
+
+def test_peek_gives_the_next_three_uniforms_and_keeps_the_state():
+    """The slots kernel's prefetch reads ahead in the stream without advancing it."""
+    s = np.array([7, 0xFEDCBA9876543210, 3, 0x1122334455667788], dtype=np.uint64)
+    state = s.copy()
+    peeked = _peek(s)
+    assert np.array_equal(s, state)
+    assert peeked == tuple(_kernels.uniform(s) for _ in range(3))
+
+
+@pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), ("unbiased", None)])
+def test_prefetch_changes_no_value(rates, beta):
+    """Slots with and without the prefetch (seed 9, N = 60, M = 25, 10^5 hops; departures
+    by particle, by box or both): the same state, sums, clocks and generator, bit for bit."""
+    runs = []
+    for ahead in (False, True):
+        rng = np.random.default_rng(9)
+        run = gillespie.Hopper(boxes.make(rates, beta).bind(60, 25), 60, 25,
+                               gillespie._placement(60, 25, rng), rng, "slots")
+        run.ahead = ahead
+        run.start()
+        run.advance(100_000)
+        runs.append(run)
+    a, b = runs
+    for name in ("c", "n", "slot", "perm", "acc", "clock", "rs"):
+        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+
+
+@pytest.mark.parametrize("rates, N, M, ahead", [
+    ("biased", 300_000, 100, True), ("biased", 100_000, 10_000, False),
+    ("biased", 200_000, 30_000, True), ("unbiased", 1_000_000, 50_000, False),
+    ("unbiased", 1_000_000, 100_000, True)])
+def test_prefetch_where_the_drawn_arrays_exceed_the_cache(rates, N, M, ahead):
+    """Slots prefetches when the arrays its draws read (perm, pos and n, 12 M bytes, and
+    slot, 4 N bytes, where a draw picks a particle) exceed 1 MB."""
+    rng = np.random.default_rng(0)
+    run = gillespie.Hopper(boxes.make(rates).bind(N, M), N, M, gillespie._placement(N, M, rng), rng,
+                           "slots")
+    assert run.ahead == ahead
 
 
 @pytest.mark.parametrize("beta, sampler, bins", [(0.3, "slots", 50), (0.7, "slots", 50),
