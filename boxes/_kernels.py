@@ -170,9 +170,14 @@ def _powmu_impl(mu, p):
     was compiled into a pow call whenever p != 1, the test p == 0 made a select after it
     (pow is free of side effects), for each exponent in every hop; for the unbiased model's
     three, 40 % of a slots hop. With pow left on a branch that is never taken, the spills
-    around the call still cost ~10 %."""
+    around the call still cost ~10 %. Exponents 1 and 0 return mu and 1 before the masked
+    products: 1.01-1.16x for the power models (benchmarks/boxes.md)."""
     if isinstance(p, types.Integer):
         def by_products(mu, p):
+            if p == 1:  # the power model's (the same branch every hop: predicted)
+                return mu
+            if p == 0:
+                return 1.0
             m2 = mu * mu
             return (mu if p & 1 else 1.0) * (m2 if p & 2 else 1.0) * (m2 * m2 if p & 4 else 1.0)
         return by_products
