@@ -199,7 +199,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     M >= 5*10^4: there the class tree is short and in cache while the labelled boxes are
     not, and Fenwick was measured faster; and except with rejection at N >= 5*10^5, where
     each draw reads the 4N-byte particle array out of cache and bands, reading arrays of M,
-    was measured 1.4-2.6x faster on an Intel Xeon (0.94-1.04x on an AMD EPYC). Other rates
+    was measured 1.2-2.6x faster on an Intel Xeon (1.2-1.6x against slots with its
+    prefetch; 0.94-1.04x on an AMD EPYC). Other rates
     (convex power among them) get bands at heavy filling (N > 2M) where no band's rates vary
     by more than 4x (a drawn box is kept with probability >= 1/4), else Fenwick
     (benchmarks/boxes.md)."""
