@@ -459,12 +459,26 @@ def build_alias(w, prob, alias, small, large):
 
 
 @njit(cache=True)
+def _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, top, occ_o, occ_i):
+    """The alias tables of ``cap E`` over the bands 1..top (``nq`` columns: one when landing
+    is departure's shape times a constant), their totals into ``env[0], env[1]``; ``occ_o``,
+    ``occ_i``: the same totals of the boxes present (with one column, the landing table's
+    total is the departure's scaled by their ratio)."""
+    for q in range(nq):
+        for s in range(1, top + 1):
+            wbuf[s - 1] = cap[s] * E[s, q]
+        env[q] = build_alias(wbuf[:top], prob[q, :top], alias[q, :top], idx[0], idx[1])
+    if nq == 1:
+        env[1] = env[0] * occ_i / occ_o if occ_o > 0.0 else 0.0
+
+
+@njit(cache=True)
 def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
     """Give every band a capacity (its boxes, plus, if it has any, slack worth
-    ``eps / occupied bands`` of the total departure envelope) and build the alias tables of
-    ``cap E`` (``nq`` columns: one when landing is departure's shape times a constant) over
-    the bands up to the highest occupied one. ``env`` = (table totals of departure and
-    landing, the same of the boxes present). Returns that number of bands."""
+    ``eps / occupied bands`` of the total departure envelope) and build the alias tables
+    (:func:`_band_alias`) over the bands up to the highest occupied one. ``env`` = (table
+    totals of departure and landing, the same of the boxes present, the slack's weight per
+    band). Returns that number of bands."""
     G = cap.size - 1
     top = 1
     occ = 0
@@ -479,17 +493,13 @@ def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
     for s in range(1, G + 1):
         cnt = start[s + 1] - start[s]
         cap[s] = cnt + int(min(budget * E[s, 2], 1e9)) if cnt > 0 else 0
-    for q in range(nq):
-        for s in range(1, top + 1):
-            wbuf[s - 1] = cap[s] * E[s, q]
-        env[q] = build_alias(wbuf[:top], prob[q, :top], alias[q, :top], idx[0], idx[1])
     for q in range(2):
         a = 0.0
         for s in range(1, top + 1):
             a += (start[s + 1] - start[s]) * E[s, q]
         env[2 + q] = a
-    if nq == 1:
-        env[1] = env[0] * env[3] / env[2] if env[2] > 0.0 else 0.0
+    env[4] = budget
+    _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, top, env[2], env[3])
     return top
 
 
@@ -549,16 +559,19 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
     it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
     exactly. Departure and landing each retry until kept (landing: an empty box, or such a
-    draw at the occupied boxes' envelope weight); j == i redraws both. The tables are
-    rebuilt (:func:`_bands_table`, O(bands)) when a band outgrows its capacity or the empty
-    slots exceed 20 % of a table.
+    draw at the occupied boxes' envelope weight); j == i redraws both. When a band
+    outgrows its capacity it alone gets a new one (its boxes and the slack of the last
+    rebuild) and the alias tables are rebuilt over it (:func:`_band_alias`); all the
+    capacities are (:func:`_bands_table`, O(bands)) when two bands overflow in one hop or
+    the empty slots exceed 20 % of a table.
 
     A box holding more than half the departure weight (a condensate) is kept out of the
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
-    most pairs otherwise, are never proposed. It goes back at the next rebuild (forced when
-    it has lost half its particles) and at the end of the call. ``wbuf``, ``idx``: scratch
-    of (1, 2) x bands; ``stats`` += (rebuilds, departure draws, hops with a big box).
+    most pairs otherwise, are never proposed. It goes back at the next rebuild of all the
+    capacities (forced when it has lost half its particles) and at the end of the call.
+    ``wbuf``, ``idx``: scratch of (1, 2) x bands; ``stats`` += (table rebuilds, of all
+    capacities or of one, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table rebuild is written out before and in
     the loop: as a helper returning the new totals it cost ~5 % where rebuilds are frequent.
@@ -572,7 +585,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     H = clock[0]
     T = clock[1]
     So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
-    env = np.zeros(4)
+    env = np.zeros(5)
     draws = 0
     with_big = 0
     code = 0
@@ -644,6 +657,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
         n[i] = k - 1
         n[j] = m + 1
         full = False
+        grow = 0  # a band that outgrew its capacity
         if i != big:
             a, b = seg[k], seg[k - 1]
             if a != b:
@@ -651,7 +665,8 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                     j = i
                 occ_o += E[b, 0] - E[a, 0]
                 occ_i += E[b, 1] - E[a, 1]
-                full = b > 0 and start[b + 1] - start[b] > cap[b]
+                if b > 0 and start[b + 1] - start[b] > cap[b]:
+                    grow = b
         elif k - 1 < floor:
             full = True
         if j != big:
@@ -660,13 +675,21 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                 _seg_move(n, start, j, a, True)
                 occ_o += E[b, 0] - E[a, 0]
                 occ_i += E[b, 1] - E[a, 1]
-                full = full or start[b + 1] - start[b] > cap[b]
+                if start[b + 1] - start[b] > cap[b]:
+                    full = full or grow > 0
+                    grow = b
         if full or occ_o < theta * env_o or occ_i < theta * env_i:
             big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
             G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
             stats[0] += 1
             env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
             floor = n[big] // 2 if big >= 0 else 0
+        elif grow > 0:  # that band alone gets a new capacity, with the last slack
+            cap[grow] = start[grow + 1] - start[grow] + int(min(env[4] * E[grow, 2], 1e9))
+            G = float(max(int(G), grow))
+            _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, int(G), occ_o, occ_i)
+            stats[0] += 1
+            env_o, env_i = env[0], env[1]
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
