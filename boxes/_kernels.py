@@ -321,8 +321,9 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
     j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or, when
     departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
     otherwise): the particles are exchangeable, only the multiset of ``slot`` matters.
-    ``ahead``: prefetch the next hop's first reads, for arrays out of the core's cache. ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk`
-    (``state[0]`` unused). Returns 0, or -1 on an absorbing state.
+    ``ahead``: prefetch the next hop's first reads, for arrays out of the core's cache.
+    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
+    Returns 0, or -1 on an absorbing state.
     """
     M = n.size
     N = slot.size

@@ -200,10 +200,9 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     not, and Fenwick was measured faster; and except with rejection at N >= 5*10^5, where
     each draw reads the 4N-byte particle array out of cache and bands, reading arrays of M,
     was measured 1.2-2.6x faster on an Intel Xeon (1.2-1.6x against slots with its
-    prefetch; 0.94-1.04x on an AMD EPYC). Other rates
-    (convex power among them) get bands at heavy filling (N > 2M) where no band's rates vary
-    by more than 4x (a drawn box is kept with probability >= 1/4), else Fenwick
-    (benchmarks/boxes.md)."""
+    prefetch; 0.94-1.04x on an AMD EPYC). Other rates (convex power among them) get bands
+    at heavy filling (N > 2M) where no band's rates vary by more than 4x (a drawn box is
+    kept with probability >= 1/4), else Fenwick (benchmarks/boxes.md)."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)

@@ -7,7 +7,6 @@ from numba import njit
 
 import boxes
 from boxes import _kernels, gillespie
-from boxes._kernels import _peek
 
 CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
 # the normaliser mu raised to a non-integral power (libm's pow in the kernels) and to 3 (by
@@ -173,7 +172,7 @@ def test_peek_gives_the_next_three_uniforms_and_keeps_the_state():
     """The slots kernel's prefetch reads ahead in the stream without advancing it."""
     s = np.array([7, 0xFEDCBA9876543210, 3, 0x1122334455667788], dtype=np.uint64)
     state = s.copy()
-    peeked = _peek(s)
+    peeked = _kernels._peek(s)
     assert np.array_equal(s, state)
     assert peeked == tuple(_kernels.uniform(s) for _ in range(3))
 
