@@ -62,7 +62,7 @@ def uniform(s):
     """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
     "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
     ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
-    EPYC and 3.3-4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-9.4 ns for numba's
+    EPYC and 3.0-4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-9.4 ns for numba's
     ``Generator.random()`` (a call through the bit generator)."""
     s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
     s[0], s[1], s[2], s[3] = _step(s0, s1, s2, s3)
