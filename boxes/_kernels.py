@@ -18,6 +18,11 @@ beta = 0, 1).
 Uniforms come from :func:`uniform` (xoshiro256**, inlined), seeded from the run's numpy
 Generator.
 
+In the hops, an index is cast to uint64 where it is read: numba wraps a negative signed
+index around (a shift, a mask and an add per access, and the array's length kept in a
+register or reloaded), an unsigned one it takes as it is; every index here is >= 0. The
+casts gave 1.4-1.7x to the bands kernel and 1.1-1.4x to slots (benchmarks/boxes.md).
+
 Averages are accumulated lazily on two clocks: hops H (the jump chain) and time T (each
 state weighted by its mean holding time 1/Lambda, Lambda = total hop rate). The sum over a
 block of class k's count, ``sum c[k] dH``, is kept as ``acc[k, 0] + c[k] H``: when c[k]
@@ -40,9 +45,15 @@ def _rotl(x, k):
 
 
 @njit(cache=True, inline="always")
+def _word(s1):
+    """xoshiro256**'s 64-bit output from the state word s[1]."""
+    return _rotl(s1 * uint64(5), 7) * uint64(9)
+
+
+@njit(cache=True, inline="always")
 def _out(s1):
     """xoshiro256**'s output from the state word s[1], as a double on [0, 1) (53 bits)."""
-    return ((_rotl(s1 * uint64(5), 7) * uint64(9)) >> uint64(11)) * (1.0 / 9007199254740992.0)
+    return (_word(s1) >> uint64(11)) * (1.0 / 9007199254740992.0)
 
 
 @njit(cache=True, inline="always")
@@ -58,15 +69,39 @@ def _step(s0, s1, s2, s3):
 
 
 @njit(cache=True, inline="always")
+def _bits(s):
+    """xoshiro256**'s next 64-bit output (uint64), the state ``s`` advanced in place."""
+    s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
+    s[0], s[1], s[2], s[3] = _step(s0, s1, s2, s3)
+    return _word(s1)
+
+
+@njit(cache=True, inline="always")
 def uniform(s):
     """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
     "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
     ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
     EPYC and 3.0-4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-9.4 ns for numba's
     ``Generator.random()`` (a call through the bit generator)."""
-    s0, s1, s2, s3 = s[0], s[1], s[2], s[3]
-    s[0], s[1], s[2], s[3] = _step(s0, s1, s2, s3)
-    return _out(s1)
+    return (_bits(s) >> uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+SCALE63 = 9223372036854775808.0  # 2^63: a probability p as the threshold p 2^63 (uint64)
+
+
+@intrinsic
+def _mul64(typingctx, a, b):
+    """``(hi, lo)``, the high and low words of the 128-bit product of two uint64. For a
+    uniform 64-bit word ``a`` and ``0 < b < 2^63``, ``hi = floor(a b / 2^64)`` is uniform
+    on 0..b-1 and ``lo >> 1`` a uniform 63-bit fraction (on a lattice of spacing b / 2^64),
+    kept where it is below a threshold ``p SCALE63``: an index and its acceptance test from
+    one word, with no conversion between float and int (the bands draws: benchmarks/boxes.md)."""
+    def codegen(context, builder, signature, args):
+        i64, i128 = ir.IntType(64), ir.IntType(128)
+        p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))
+        hi = builder.trunc(builder.lshr(p, ir.Constant(i128, 64)), i64)
+        return context.make_tuple(builder, signature.return_type, (hi, builder.trunc(p, i64)))
+    return types.UniTuple(types.uint64, 2)(types.uint64, types.uint64), codegen
 
 
 @njit(cache=True, inline="always")
@@ -198,14 +233,16 @@ def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
     the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb) updated, which the
     kernels keep in local variables (in an array, their stores and reloads cost 15-25 % of
     a slots hop)."""
-    _change(c, k, -1, H, T, acc)
-    _change(c, k - 1, 1, H, T, acc)
-    _change(c, l, -1, H, T, acc)
-    _change(c, l + 1, 1, H, T, acc)
-    return (So + ((wt[k - 1, 0] - wt[k, 0]) + (wt[l + 1, 0] - wt[l, 0])),
-            Si + ((wt[k - 1, 1] - wt[k, 1]) + (wt[l + 1, 1] - wt[l, 1])),
-            S_oi + ((wt[k - 1, 2] - wt[k, 2]) + (wt[l + 1, 2] - wt[l, 2])),
-            S_mu + ((wt[k - 1, 3] - wt[k, 3]) + (wt[l + 1, 3] - wt[l, 3])))
+    ku, lu = uint64(k), uint64(l)
+    kd, lp = ku - uint64(1), lu + uint64(1)
+    _change(c, ku, -1, H, T, acc)
+    _change(c, kd, 1, H, T, acc)
+    _change(c, lu, -1, H, T, acc)
+    _change(c, lp, 1, H, T, acc)
+    return (So + ((wt[kd, 0] - wt[ku, 0]) + (wt[lp, 0] - wt[lu, 0])),
+            Si + ((wt[kd, 1] - wt[ku, 1]) + (wt[lp, 1] - wt[lu, 1])),
+            S_oi + ((wt[kd, 2] - wt[ku, 2]) + (wt[lp, 2] - wt[lu, 2])),
+            S_mu + ((wt[kd, 3] - wt[ku, 3]) + (wt[lp, 3] - wt[lu, 3])))
 
 
 @njit(cache=True, inline="always")
@@ -299,9 +336,10 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
 @njit(cache=True)
 def _swap(perm, pos, a, b):
     """Exchange the places of boxes a and b in ``perm`` (``pos`` its inverse)."""
-    pa, pb = pos[a], pos[b]
+    au, bu = uint64(a), uint64(b)
+    pa, pb = uint64(pos[au]), uint64(pos[bu])
     perm[pa], perm[pb] = b, a
-    pos[a], pos[b] = pb, pa
+    pos[au], pos[bu] = pos[bu], pos[au]
 
 
 @njit(cache=True)
@@ -336,8 +374,9 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
     code = 0
     for _ in range(hops):
         Z = c[0]
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z], pout_tab[Z],
-                                          p_e, p_in, p_out, use_mu)
+        Zu = uint64(Z)
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Zu], pin_tab[Zu],
+                                          pout_tab[Zu], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -353,27 +392,30 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
             u = uniform(rs) * W_o  # departure: a uniform occupied box or the box of a
             if u < A_o * occ:  # uniform particle
                 part = -1
-                i = perm[Z + min(int(u * inv[0]), occ - 1)]
+                i = perm[uint64(Z + min(int(u * inv[0]), occ - 1))]
             else:
                 part = min(int((u - A_o * occ) * inv[1]), N - 1)
-                i = slot[part]
+                i = slot[uint64(part)]
             u = uniform(rs) * (w_empty + w_env)
             empty = u < w_empty
             if empty:
-                j = perm[min(int(u / w_empty * Z), Z - 1)]
+                j = perm[uint64(min(int(u / w_empty * Z), Z - 1))]
             else:
                 u = uniform(rs) * W_i
                 if u < A_i * occ:
-                    j = perm[Z + min(int(u * inv[2]), occ - 1)]
+                    j = perm[uint64(Z + min(int(u * inv[2]), occ - 1))]
                 else:
-                    j = slot[min(int((u - A_i * occ) * inv[3]), N - 1)]
+                    j = slot[uint64(min(int((u - A_i * occ) * inv[3]), N - 1))]
             if j == i:
                 continue
-            if h_out is not None and not uniform(rs) * (A_o + B_o * n[i]) < h_out[n[i]]:
-                continue
-            if (h_in is not None and not empty
-                    and not uniform(rs) * (A_i + B_i * n[j]) < h_in[n[j]]):
-                continue
+            if h_out is not None:
+                ni = n[uint64(i)]
+                if not uniform(rs) * (A_o + B_o * ni) < h_out[uint64(ni)]:
+                    continue
+            if h_in is not None and not empty:
+                nj = n[uint64(j)]
+                if not uniform(rs) * (A_i + B_i * nj) < h_in[uint64(nj)]:
+                    continue
             break
         if ahead:  # prefetch what the next hop will read first, from its next uniforms and
             # this hop's weights: a guess (the weights change, a rejection draws more) that
@@ -395,23 +437,25 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
                     _prefetch(slot, max(min(int((x - A_i * occ) * inv[3]), N - 1), 0))
         H += 1.0
         T += 1.0 / lam
-        k = n[i]
-        m = n[j]
-        n[i] = k - 1
-        n[j] = m + 1
+        iu, ju = uint64(i), uint64(j)
+        k = n[iu]
+        m = n[ju]
+        n[iu] = k - 1
+        n[ju] = m + 1
         if head is not None:
-            q = head[i]
-            head[i] = nxt[q]
-            nxt[q] = head[j]
-            head[j] = q
-            slot[q] = j
+            q = head[iu]
+            qu = uint64(q)
+            head[iu] = nxt[qu]
+            nxt[qu] = head[ju]
+            head[ju] = q
+            slot[qu] = j
         elif part >= 0:
-            slot[part] = j
+            slot[uint64(part)] = j
         if k == 1:  # box i empties: it joins the empty block at its end
-            _swap(perm, pos, i, perm[Z])
+            _swap(perm, pos, i, perm[uint64(Z)])
             Z += 1
         if m == 0:  # box j fills: it leaves the empty block at its end
-            _swap(perm, pos, j, perm[Z - 1])
+            _swap(perm, pos, j, perm[uint64(Z - 1)])
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
@@ -464,11 +508,15 @@ def _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, top, occ_o, occ_i):
     """The alias tables of ``cap E`` over the bands 1..top (``nq`` columns: one when landing
     is departure's shape times a constant), their totals into ``env[0], env[1]``; ``occ_o``,
     ``occ_i``: the same totals of the boxes present (with one column, the landing table's
-    total is the departure's scaled by their ratio)."""
+    total is the departure's scaled by their ratio). ``prob`` holds Walker's probabilities
+    as thresholds ``p SCALE63`` of 63-bit uniforms (:func:`_mul64`); ``wbuf``: (2, bands)
+    scratch, the weights and the probabilities as doubles."""
     for q in range(nq):
         for s in range(1, top + 1):
-            wbuf[s - 1] = cap[s] * E[s, q]
-        env[q] = build_alias(wbuf[:top], prob[q, :top], alias[q, :top], idx[0], idx[1])
+            wbuf[0, s - 1] = cap[s] * E[s, q]
+        env[q] = build_alias(wbuf[0, :top], wbuf[1, :top], alias[q, :top], idx[0], idx[1])
+        for s in range(top):  # (a round-off below 0 would not convert)
+            prob[q, s] = uint64(max(wbuf[1, s], 0.0) * SCALE63)
     if nq == 1:
         env[1] = env[0] * occ_i / occ_o if occ_o > 0.0 else 0.0
 
@@ -509,13 +557,15 @@ def _seg_move(n, start, p, s, up):
     """The box at place p of ``n`` leaves band segment s for s + 1 (``up``) or s - 1: it
     changes places with the segment's end (start) and the boundary moves past it. Returns
     its new place."""
+    su, pu = uint64(s), uint64(p)
     if up:
-        start[s + 1] -= 1
-        q = start[s + 1]
-    else:
-        q = start[s]
-        start[s] += 1
-    n[p], n[q] = n[q], n[p]
+        su += uint64(1)
+        start[su] -= 1
+    q = start[su]
+    if not up:
+        start[su] += 1
+    qu = uint64(q)
+    n[pu], n[qu] = n[qu], n[pu]
     return q
 
 
@@ -559,7 +609,8 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     slots, each of weight ``E[s, q] = max_{k in s} w_q(k)``; a draw picks a band from the
     alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
     it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
-    exactly. Departure and landing each retry until kept (landing: an empty box, or such a
+    exactly. One 64-bit word gives the band and its alias test, another the slot and the
+    acceptance test (:func:`_mul64`; ``prob`` and ``pa`` are thresholds ``p SCALE63``). Departure and landing each retry until kept (landing: an empty box, or such a
     draw at the occupied boxes' envelope weight); j == i redraws both. When a band
     outgrows its capacity it alone gets a new one (its boxes and the slack of the last
     rebuild) and the alias tables are rebuilt over it (:func:`_band_alias`); all the
@@ -580,6 +631,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     eps = 0.05
     theta = 0.8
     qi = nq - 1
+    qu = uint64(qi)
     M = n.size
     kmax = state[1]
     big = -1
@@ -591,14 +643,16 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     with_big = 0
     code = 0
     big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
-    G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
+    G = _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps)
     stats[0] += 1
     env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
     floor = n[big] // 2 if big >= 0 else 0
     for _ in range(hops):
+        Gu = uint64(G)
         Z = start[1]
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z], pout_tab[Z],
-                                          p_e, p_in, p_out, use_mu)
+        Zu = uint64(Z)
+        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Zu], pin_tab[Zu],
+                                          pout_tab[Zu], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -621,15 +675,15 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
             else:  # (the two draws written out: as an inlined helper, 1-3 % slower)
                 while True:  # departure: a band by its envelope, a slot, the box's share
                     draws += 1
-                    u = uniform(rs) * G
-                    g = int(u)
-                    if u - g >= prob[0, g]:
-                        g = alias[0, g]
-                    x = uniform(rs) * cap[g + 1]
-                    q = int(x)  # the fraction of x is the acceptance uniform
-                    if q < start[g + 2] - start[g + 1]:
-                        i = start[g + 1] + q
-                        if x - q < pa[n[i], 0]:
+                    g, lo = _mul64(_bits(rs), Gu)
+                    if (lo >> uint64(1)) >= prob[0, g]:
+                        g = uint64(alias[0, g])
+                    g1 = g + uint64(1)
+                    q, lo = _mul64(_bits(rs), uint64(cap[g1]))
+                    if q < uint64(start[g1 + uint64(1)] - start[g1]):
+                        iu = uint64(start[g1]) + q
+                        if (lo >> uint64(1)) < pa[uint64(n[iu]), 0]:
+                            i = np.int64(iu)
                             break
             if t == 1:
                 j = big
@@ -639,56 +693,61 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                     if u < w_empty:
                         j = min(int(u / w_empty * Z), Z - 1)
                         break
-                    u = uniform(rs) * G
-                    g = int(u)
-                    if u - g >= prob[qi, g]:
-                        g = alias[qi, g]
-                    x = uniform(rs) * cap[g + 1]
-                    q = int(x)
-                    if q < start[g + 2] - start[g + 1]:
-                        j = start[g + 1] + q
-                        if x - q < pa[n[j], 1]:
+                    g, lo = _mul64(_bits(rs), Gu)
+                    if (lo >> uint64(1)) >= prob[qu, g]:
+                        g = uint64(alias[qu, g])
+                    g1 = g + uint64(1)
+                    q, lo = _mul64(_bits(rs), uint64(cap[g1]))
+                    if q < uint64(start[g1 + uint64(1)] - start[g1]):
+                        ju = uint64(start[g1]) + q
+                        if (lo >> uint64(1)) < pa[uint64(n[ju]), 1]:
+                            j = np.int64(ju)
                             break
             if j != i:
                 break
         H += 1.0
         T += 1.0 / lam
-        k = n[i]
-        m = n[j]
-        n[i] = k - 1
-        n[j] = m + 1
+        iu, ju = uint64(i), uint64(j)
+        k = n[iu]
+        m = n[ju]
+        n[iu] = k - 1
+        n[ju] = m + 1
         full = False
         grow = 0  # a band that outgrew its capacity
         if i != big:
-            a, b = seg[k], seg[k - 1]
+            ku = uint64(k)
+            a, b = seg[ku], seg[ku - uint64(1)]
             if a != b:
                 if j == _seg_move(n, start, i, a, False):  # j's box took i's place
                     j = i
-                occ_o += E[b, 0] - E[a, 0]
-                occ_i += E[b, 1] - E[a, 1]
-                if b > 0 and start[b + 1] - start[b] > cap[b]:
+                au, bu = uint64(a), uint64(b)
+                occ_o += E[bu, 0] - E[au, 0]
+                occ_i += E[bu, 1] - E[au, 1]
+                if b > 0 and start[bu + uint64(1)] - start[bu] > cap[bu]:
                     grow = b
         elif k - 1 < floor:
             full = True
         if j != big:
-            a, b = seg[m], seg[m + 1]
+            m_u = uint64(m)
+            a, b = seg[m_u], seg[m_u + uint64(1)]
             if a != b:
                 _seg_move(n, start, j, a, True)
-                occ_o += E[b, 0] - E[a, 0]
-                occ_i += E[b, 1] - E[a, 1]
-                if start[b + 1] - start[b] > cap[b]:
+                au, bu = uint64(a), uint64(b)
+                occ_o += E[bu, 0] - E[au, 0]
+                occ_i += E[bu, 1] - E[au, 1]
+                if start[bu + uint64(1)] - start[bu] > cap[bu]:
                     full = full or grow > 0
                     grow = b
         if full or occ_o < theta * env_o or occ_i < theta * env_i:
             big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
-            G = float(_bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps))
+            G = _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps)
             stats[0] += 1
             env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
             floor = n[big] // 2 if big >= 0 else 0
         elif grow > 0:  # that band alone gets a new capacity, with the last slack
             cap[grow] = start[grow + 1] - start[grow] + int(min(env[4] * E[grow, 2], 1e9))
-            G = float(max(int(G), grow))
-            _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, int(G), occ_o, occ_i)
+            G = max(G, grow)
+            _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, G, occ_o, occ_i)
             stats[0] += 1
             env_o, env_i = env[0], env[1]
         if m == k - 1:
@@ -752,3 +811,4 @@ def direct_hops(n, w_in_tab, w_out_tab, hops, rng, hist_h, hist_t):
         n[i] -= 1
         n[j] += 1
     return T
+

@@ -291,9 +291,13 @@ class Hopper:
             self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
             np.divide(1.0, self.E[:, 0], out=self.E[:, 2], where=self.E[:, 0] > 0)
             Es = self.E[seg, :2]
-            self.pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
-            self.prob, self.alias = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
-            self.wbuf, self.idx = np.zeros(G), np.zeros((2, G), dtype=np.int64)
+            # the shares w / E as thresholds of 63-bit uniforms (_kernels.SCALE63), as the
+            # alias table's probabilities (_kernels._band_alias)
+            pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
+            self.pa = (pa * _kernels.SCALE63).astype(np.uint64)
+            self.prob = np.zeros((2, G), dtype=np.uint64)
+            self.alias = np.zeros((2, G), dtype=np.int64)
+            self.wbuf, self.idx = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
             self.stats = np.zeros(3, dtype=np.int64)  # table builds, departure draws, hops
             # with a box out of the bands (_kernels.hop_chunk_bands)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))

@@ -168,6 +168,77 @@ def test_uniform_is_xoshiro256starstar():
     assert np.array_equal(got, expected)
 
 
+def _xoshiro_words(s, count):
+    """Reference xoshiro256** (Blackman & Vigna) on Python integers: the next 64-bit words."""
+    mask = (1 << 64) - 1
+    s = [int(x) for x in s]
+
+    def rotl(x, k):
+        return ((x << k) | (x >> (64 - k))) & mask
+
+    out = []
+    for _ in range(count):
+        out.append(rotl(s[1] * 5 & mask, 7) * 9 & mask)
+        t = s[1] << 17 & mask
+        s[2] ^= s[0]
+        s[3] ^= s[1]
+        s[1] ^= s[2]
+        s[0] ^= s[3]
+        s[2] ^= t
+        s[3] = rotl(s[3], 45)
+    return out
+
+
+@njit
+def _words(s, count):
+    return [_kernels._bits(s) for _ in range(count)]
+
+
+def test_bits_are_the_whole_xoshiro_words():
+    """The bands draws' 64-bit words: the reference generator's, low bits included, from
+    the known-answer state above (whose top 53 bits the test above checks)."""
+    s = np.array([0x0123456789ABCDEF, 0xFEDCBA9876543210, 0x0F1E2D3C4B5A6978, 0x1122334455667788],
+                 dtype=np.uint64)
+    ref = _xoshiro_words(s, 8)
+    assert [int(w) for w in _words(s, 8)] == ref
+    assert ref[0] >> 11 == 0xCCCCCCCCCCCCD
+
+
+@njit
+def _product_words(a, b):
+    return _kernels._mul64(np.uint64(a), np.uint64(b))
+
+
+@given(a=st.integers(0, 2 ** 64 - 1), b=st.integers(0, 2 ** 64 - 1))
+def test_mul64_is_the_exact_128_bit_product(a, b):
+    hi, lo = _product_words(np.uint64(a), np.uint64(b))
+    assert (int(hi) << 64) + int(lo) == a * b
+
+
+@given(w=st.lists(st.floats(1e-3, 1e6), min_size=1, max_size=40),
+       slots=st.lists(st.integers(0, 10 ** 6), min_size=40, max_size=40))
+def test_band_alias_thresholds_reproduce_the_band_weights(w, slots):
+    """The bands sampler's alias table as it draws it (band g if the 63-bit fraction is below
+    prob[g], else alias[g]): band g is taken with probability (prob[g] + sum of 2^63 -
+    prob[h] over the h aliased to g) / (G 2^63) = cap_g E_g / sum cap E, to 1e-12."""
+    G = len(w)
+    cap = np.array([0] + slots[:G], dtype=np.int64)
+    cap[1] = max(cap[1], 1)  # some weight
+    E = np.zeros((G + 1, 3))
+    E[1:, 0] = w
+    prob, alias = np.zeros((2, G), dtype=np.uint64), np.zeros((2, G), dtype=np.int64)
+    env = np.zeros(5)
+    _kernels._band_alias(cap, E, prob, alias, np.zeros((2, G)), np.zeros((2, G), dtype=np.int64),
+                         env, 1, G, 1.0, 1.0)
+    weights = cap[1:] * E[1:, 0]
+    assert np.all(prob[0] <= 2 ** 63)
+    p = prob[0].astype(float)
+    taken = p.copy()
+    np.add.at(taken, alias[0], 2.0 ** 63 - p)
+    assert np.isclose(env[0], weights.sum(), rtol=1e-12)
+    assert np.allclose(taken / (G * 2.0 ** 63), weights / weights.sum(), rtol=1e-9, atol=1e-12)
+
+
 def test_peek_gives_the_next_three_uniforms_and_keeps_the_state():
     """The slots kernel's prefetch reads ahead in the stream without advancing it."""
     s = np.array([7, 0xFEDCBA9876543210, 3, 0x1122334455667788], dtype=np.uint64)
