@@ -194,15 +194,15 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
-    (O(log k_max)) for any separable rates. ``"auto"`` takes slots where it applies, except
-    at light filling (N <= 2M) when slots would reject (a beta other than 0, 1) or
-    M >= 5*10^4: there the class tree is short and in cache while the labelled boxes are
-    not, and Fenwick was measured faster; and except with rejection at N >= 5*10^5, where
-    each draw reads the 4N-byte particle array out of cache and bands, reading arrays of M,
-    was measured 1.2-2.6x faster on an Intel Xeon (1.2-1.6x against slots with its
-    prefetch; 0.94-1.04x on an AMD EPYC). Other rates (convex power among them) get bands
-    at heavy filling (N > 2M) where no band's rates vary by more than 4x (a drawn box is
-    kept with probability >= 1/4), else Fenwick (benchmarks/boxes.md)."""
+    (O(log k_max)) for any separable rates. ``"auto"`` takes, by the samplers measured side
+    by side on an Intel Xeon (benchmarks/boxes.md), for rates slots can take: at light
+    filling (N <= 2M) slots, or bands where M >= 5*10^4 (the labelled boxes out of cache);
+    at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
+    N >= 10^5, or a draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
+    the 4N-byte particle array; bands reads arrays of size M). Other rates (convex power
+    among them) get bands where no band's rates vary by more than 4x (a drawn box is kept
+    with probability >= 1/4), except at light filling with M < 5*10^3, where Fenwick's
+    class tree is short; else Fenwick."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)
@@ -217,11 +217,15 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     N, M = sr.o.size - 1, sr.e.size - 1
     light = N <= 2 * M
     if fits:
-        rejects = any(b not in (0.0, 1.0) for b in shapes)
         if light:
-            return "fenwick" if M >= 50_000 or rejects else "slots"
-        return "bands" if rejects and N >= 500_000 else "slots"
-    return "bands" if not light and _band_shares(sr) >= 0.25 else "fenwick"
+            return "bands" if M >= 50_000 else "slots"
+        rejects = any(b not in (0.0, 1.0) for b in shapes)
+        particle = any(b > 0.0 for b in shapes)
+        far = (rejects and N >= 100_000) or (particle and N >= 500_000)
+        return "bands" if far else "slots"
+    if _band_shares(sr) < 0.25 or (light and M < 5_000):
+        return "fenwick"
+    return "bands"
 
 
 class Hopper:
