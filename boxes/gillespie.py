@@ -196,7 +196,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
     (O(log k_max)) for any separable rates. ``"auto"`` takes, by the samplers measured side
     by side on an Intel Xeon (benchmarks/boxes.md), for rates slots can take: at light
-    filling (N <= 2M) slots, or bands where M >= 5*10^4 (the labelled boxes out of cache);
+    filling (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands,
+    Fenwick if the rates do not depend on m (unbiased: a tree of ~20 classes);
     at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
     N >= 10^5, or a draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
     the 4N-byte particle array; bands reads arrays of size M). Other rates (convex power
@@ -217,10 +218,10 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     N, M = sr.o.size - 1, sr.e.size - 1
     light = N <= 2 * M
     if fits:
-        if light:
-            return "bands" if M >= 50_000 else "slots"
-        rejects = any(b not in (0.0, 1.0) for b in shapes)
         particle = any(b > 0.0 for b in shapes)
+        if light:
+            return "slots" if M < 50_000 else ("bands" if particle else "fenwick")
+        rejects = any(b not in (0.0, 1.0) for b in shapes)
         far = (rejects and N >= 100_000) or (particle and N >= 500_000)
         return "bands" if far else "slots"
     if _band_shares(sr) < 0.25 or (light and M < 5_000):
