@@ -81,7 +81,7 @@ def uniform(s):
     """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
     "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
     ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
-    EPYC and 3.0-4.4 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-9.4 ns for numba's
+    EPYC and 2.4-4.7 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-10.1 ns for numba's
     ``Generator.random()`` (a call through the bit generator)."""
     return (_bits(s) >> uint64(11)) * (1.0 / 9007199254740992.0)
 
