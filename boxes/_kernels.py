@@ -21,7 +21,8 @@ Generator.
 In the hops, an index is cast to uint64 where it is read: numba wraps a negative signed
 index around (a shift, a mask and an add per access, and the array's length kept in a
 register or reloaded), an unsigned one it takes as it is; every index here is >= 0. The
-casts gave 1.4-1.7x to the bands kernel and 1.1-1.4x to slots (benchmarks/boxes.md).
+casts gave 1.25-1.45x to the bands kernel (on top of its draws from 64-bit words, 1.04-1.21x)
+and 1.13-1.43x to slots (benchmarks/boxes.md).
 
 Averages are accumulated lazily on two clocks: hops H (the jump chain) and time T (each
 state weighted by its mean holding time 1/Lambda, Lambda = total hop rate). The sum over a
