@@ -673,7 +673,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                 t = 0 if u < wA else (1 if u < wAB else 2)
             if t == 0:
                 i = big
-            else:  # (the two draws written out: as an inlined helper, 1-3 % slower)
+            else:  # (the two draws written out: one try as an inlined helper, 0.27-0.39x)
                 while True:  # departure: a band by its envelope, a slot, the box's share
                     draws += 1
                     g, lo = _mul64(_bits(rs), Gu)
