@@ -355,7 +355,8 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
     Labelled state: ``n[b]`` particles in box b; ``slot[p]`` the box of particle p;
     ``perm`` the boxes with the ``Z = c[0]`` empty ones first (``pos`` its inverse). The
     line A + B n_b is sampled exactly as a uniform occupied box (weight A) or the box of a
-    uniform particle (weight B n_b), a landing box among the empty ones uniformly; the pair
+    uniform particle (weight B n_b; where A or B is 0, from one 64-bit word, :func:`_mul64`),
+    a landing box among the empty ones uniformly; the pair
     is kept with probability h(n_i)/(A + B n_i) (times the same for an occupied j) and
     j != i, else redrawn. A hop relabels one particle of box i: the drawn one, or, when
     departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
@@ -390,23 +391,41 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
         # helper function cost ~25 ns a hop)
         w_env = a_in * wt[1, 1] * W_i
         while True:
-            u = uniform(rs) * W_o  # departure: a uniform occupied box or the box of a
-            if u < A_o * occ:  # uniform particle
+            # departure: a uniform occupied box or the box of a uniform particle; for
+            # beta = 0 or 1 (one of the two has no weight) from one word (_mul64)
+            if B_o == 0.0:
                 part = -1
-                i = perm[uint64(Z + min(int(u * inv[0]), occ - 1))]
+                x, _ = _mul64(_bits(rs), uint64(occ))
+                i = perm[Zu + x]
+            elif A_o == 0.0:
+                x, _ = _mul64(_bits(rs), uint64(N))
+                part = np.int64(x)
+                i = slot[x]
             else:
-                part = min(int((u - A_o * occ) * inv[1]), N - 1)
-                i = slot[uint64(part)]
+                u = uniform(rs) * W_o
+                if u < A_o * occ:
+                    part = -1
+                    i = perm[uint64(Z + min(int(u * inv[0]), occ - 1))]
+                else:
+                    part = min(int((u - A_o * occ) * inv[1]), N - 1)
+                    i = slot[uint64(part)]
             u = uniform(rs) * (w_empty + w_env)
             empty = u < w_empty
             if empty:
                 j = perm[uint64(min(int(u / w_empty * Z), Z - 1))]
             else:
-                u = uniform(rs) * W_i
-                if u < A_i * occ:
-                    j = perm[uint64(Z + min(int(u * inv[2]), occ - 1))]
+                if B_i == 0.0:
+                    x, _ = _mul64(_bits(rs), uint64(occ))
+                    j = perm[Zu + x]
+                elif A_i == 0.0:
+                    x, _ = _mul64(_bits(rs), uint64(N))
+                    j = slot[x]
                 else:
-                    j = slot[uint64(min(int((u - A_i * occ) * inv[3]), N - 1))]
+                    u = uniform(rs) * W_i
+                    if u < A_i * occ:
+                        j = perm[uint64(Z + min(int(u * inv[2]), occ - 1))]
+                    else:
+                        j = slot[uint64(min(int((u - A_i * occ) * inv[3]), N - 1))]
             if j == i:
                 continue
             if h_out is not None:
