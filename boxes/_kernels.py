@@ -52,9 +52,15 @@ def _word(s1):
 
 
 @njit(cache=True, inline="always")
+def _unit(w):
+    """The 53 high bits of a 64-bit word as a double on [0, 1)."""
+    return (w >> uint64(11)) * (1.0 / 9007199254740992.0)
+
+
+@njit(cache=True, inline="always")
 def _out(s1):
     """xoshiro256**'s output from the state word s[1], as a double on [0, 1) (53 bits)."""
-    return (_word(s1) >> uint64(11)) * (1.0 / 9007199254740992.0)
+    return _unit(_word(s1))
 
 
 @njit(cache=True, inline="always")
@@ -84,7 +90,7 @@ def uniform(s):
     ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
     EPYC and 2.4-4.7 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-10.1 ns for numba's
     ``Generator.random()`` (a call through the bit generator)."""
-    return (_bits(s) >> uint64(11)) * (1.0 / 9007199254740992.0)
+    return _unit(_bits(s))
 
 
 SCALE63 = 9223372036854775808.0  # 2^63: a probability p as the threshold p 2^63 (uint64)
@@ -630,8 +636,9 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
     it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
     exactly. One 64-bit word gives the band and its alias test, another the slot and the
-    acceptance test (:func:`_mul64`; ``prob`` and ``pa`` are thresholds ``p SCALE63``). Departure and landing each retry until kept (landing: an empty box, or such a
-    draw at the occupied boxes' envelope weight); j == i redraws both. When a band
+    acceptance test (:func:`_mul64`; ``prob`` and ``pa`` are thresholds ``p SCALE63``).
+    Departure and landing each retry until kept (landing: an empty box, or such a draw at
+    the occupied boxes' envelope weight); j == i redraws both. When a band
     outgrows its capacity it alone gets a new one (its boxes and the slack of the last
     rebuild) and the alias tables are rebuilt over it (:func:`_band_alias`); all the
     capacities are (:func:`_bands_table`, O(bands)) when two bands overflow in one hop or
@@ -642,7 +649,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
     most pairs otherwise, are never proposed. It goes back at the next rebuild of all the
     capacities (forced when it has lost half its particles) and at the end of the call.
-    ``wbuf``, ``idx``: scratch of (1, 2) x bands; ``stats`` += (table rebuilds, of all
+    ``wbuf``, ``idx``: scratch of 2 x bands; ``stats`` += (table rebuilds, of all
     capacities or of one, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table rebuild is written out before and in
@@ -831,4 +838,3 @@ def direct_hops(n, w_in_tab, w_out_tab, hops, rng, hist_h, hist_t):
         n[i] -= 1
         n[j] += 1
     return T
-

@@ -61,8 +61,8 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
 def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
     """Slots exactly where they apply (W_out and W_in both g m^beta, 0 <= beta <= 1); auto
     takes bands instead at light filling (N <= 2M) with M >= 5*10^4 (Fenwick for rates
-    constant in m), and at heavy filling
-    with rejection and N >= 10^5 or a particle drawn and N >= 5*10^5; other rates get bands
+    constant in m), and at heavy filling with rejection and N >= 10^5 or a particle drawn
+    and N >= 5*10^5; other rates get bands
     unless a band's rates vary by more than 4x (m^12 over m = 5, 6: (5/6)^12 = 0.11) or the
     filling is light with M < 5*10^3, else Fenwick."""
     sr = gillespie.separable(boxes.make(rates, beta).bind(N, M), N, M)
@@ -224,7 +224,7 @@ def test_mul64_is_the_exact_128_bit_product(a, b):
 def test_band_alias_thresholds_reproduce_the_band_weights(w, slots):
     """The bands sampler's alias table as it draws it (band g if the 63-bit fraction is below
     prob[g], else alias[g]): band g is taken with probability (prob[g] + sum of 2^63 -
-    prob[h] over the h aliased to g) / (G 2^63) = cap_g E_g / sum cap E, to 1e-12."""
+    prob[h] over the h aliased to g) / (G 2^63) = cap_g E_g / sum cap E (rtol 1e-9)."""
     G = len(w)
     cap = np.array([0] + slots[:G], dtype=np.int64)
     cap[1] = max(cap[1], 1)  # some weight
