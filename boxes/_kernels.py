@@ -11,7 +11,7 @@ with ``Z = c[0]`` and ``mu = 1 / S_mu``, ``S_mu = sum_k c[k] kb[k]``. Three samp
 independent of the number of boxes ``M``: ``hop_chunk`` draws classes from a Fenwick tree
 over ``k`` holding ``(c[k] o[k], c[k] iw[k])``, O(log k_max) per hop, for any such rates;
 ``hop_chunk_bands`` keeps the boxes sorted into occupancy bands and draws in O(1) expected
-per hop for any such rates (composition-rejection over the bands, an alias table);
+per hop for any such rates (composition-rejection over the bands, a table of equal units);
 ``hop_chunk_slots`` keeps labelled boxes and particles and draws in O(1) expected per hop
 when o and iw are ``m^beta`` with 0 <= beta <= 1 (rejection under a line, exact for
 beta = 0, 1).
@@ -491,94 +491,6 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
 
 
 @njit(cache=True, inline="always")
-def build_alias(w, prob, alias, small, large):
-    """Walker's alias table of the weights ``w`` (Vose's O(G) construction): draw g
-    uniformly among the G entries and keep it if the fraction of the draw is below
-    ``prob[g]``, else take ``alias[g]``. ``small``, ``large``: work arrays of size G.
-    Returns the total weight (> 0 expected; with 0 every entry is kept as drawn)."""
-    G = w.size
-    tot = 0.0
-    for g in range(G):
-        tot += w[g]
-    ns = 0
-    nl = 0
-    scale = G / tot if tot > 0.0 else 0.0
-    for g in range(G):
-        prob[g] = w[g] * scale if tot > 0.0 else 1.0
-        alias[g] = g
-        if prob[g] < 1.0:
-            small[ns] = g
-            ns += 1
-        else:
-            large[nl] = g
-            nl += 1
-    while ns > 0 and nl > 0:
-        ns -= 1
-        a = small[ns]
-        b = large[nl - 1]
-        alias[a] = b
-        prob[b] = (prob[b] + prob[a]) - 1.0
-        if prob[b] < 1.0:
-            nl -= 1
-            small[ns] = b
-            ns += 1
-    for q in range(nl):  # left over by round-off: full
-        prob[large[q]] = 1.0
-    for q in range(ns):
-        prob[small[q]] = 1.0
-    return tot
-
-
-@njit(cache=True)
-def _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, top, occ_o, occ_i):
-    """The alias tables of ``cap E`` over the bands 1..top (``nq`` columns: one when landing
-    is departure's shape times a constant), their totals into ``env[0], env[1]``; ``occ_o``,
-    ``occ_i``: the same totals of the boxes present (with one column, the landing table's
-    total is the departure's scaled by their ratio). ``prob`` holds Walker's probabilities
-    as thresholds ``p SCALE63`` of 63-bit uniforms (:func:`_mul64`); ``wbuf``: (2, bands)
-    scratch, the weights and the probabilities as doubles."""
-    for q in range(nq):
-        for s in range(1, top + 1):
-            wbuf[0, s - 1] = cap[s] * E[s, q]
-        env[q] = build_alias(wbuf[0, :top], wbuf[1, :top], alias[q, :top], idx[0], idx[1])
-        for s in range(top):  # (a round-off below 0 would not convert)
-            prob[q, s] = uint64(max(wbuf[1, s], 0.0) * SCALE63)
-    if nq == 1:
-        env[1] = env[0] * occ_i / occ_o if occ_o > 0.0 else 0.0
-
-
-@njit(cache=True)
-def _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps):
-    """Give every band a capacity (its boxes, plus, if it has any, slack worth
-    ``eps / occupied bands`` of the total departure envelope) and build the alias tables
-    (:func:`_band_alias`) over the bands up to the highest occupied one. ``env`` = (table
-    totals of departure and landing, the same of the boxes present, the slack's weight per
-    band). Returns that number of bands."""
-    G = cap.size - 1
-    top = 1
-    occ = 0
-    W = 0.0
-    for s in range(1, G + 1):
-        cnt = start[s + 1] - start[s]
-        if cnt > 0:
-            top = s
-            occ += 1
-            W += cnt * E[s, 0]
-    budget = eps * W / max(occ, 1)
-    for s in range(1, G + 1):
-        cnt = start[s + 1] - start[s]
-        cap[s] = cnt + int(min(budget * E[s, 2], 1e9)) if cnt > 0 else 0
-    for q in range(2):
-        a = 0.0
-        for s in range(1, top + 1):
-            a += (start[s + 1] - start[s]) * E[s, q]
-        env[2 + q] = a
-    env[4] = budget
-    _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, top, env[2], env[3])
-    return top
-
-
-@njit(cache=True, inline="always")
 def _seg_move(n, start, p, s, up):
     """The box at place p of ``n`` leaves band segment s for s + 1 (``up``) or s - 1: it
     changes places with the segment's end (start) and the boundary moves past it. Returns
@@ -623,59 +535,130 @@ def _set_big(n, start, seg, o, Etop, So, big):
 
 
 @njit(cache=True)
-def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt, e_tab, pin_tab,
-                    pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state, stats):
+def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_tab,
+                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state,
+                    stats):
     """Advance ``hops`` hops in place, O(1) expected per hop, for any separable rates
     (convex ones included): composition-rejection over occupancy bands.
 
     The classes k >= 1 are cut into bands ``seg[k]`` (each k <= 4 its own, then ratio 1.25);
     ``n`` holds the occupancies sorted by band (segment s from ``start[s]``; s = 0 the
     empty boxes): the boxes are exchangeable, so a box is its place in ``n``, a draw reads
-    one number and a band change swaps two. Band s offers ``cap[s] >= `` its count of
-    slots, each of weight ``E[s, q] = max_{k in s} w_q(k)``; a draw picks a band from the
-    alias table (``prob``, ``alias``) of ``cap E``, a slot uniformly, and keeps the box in
-    it, if any, with ``pa[k, q] = w_q(k) / E[s, q]``: a box is drawn with weight w_q(n_b)
-    exactly. One 64-bit word gives the band and its alias test, another the slot and the
-    acceptance test (:func:`_mul64`; ``prob`` and ``pa`` are thresholds ``p SCALE63``).
-    Departure and landing each retry until kept (landing: an empty box, or such a draw at
-    the occupied boxes' envelope weight); j == i redraws both. When a band
-    outgrows its capacity it alone gets a new one (its boxes and the slack of the last
-    rebuild) and the alias tables are rebuilt over it (:func:`_band_alias`); all the
-    capacities are (:func:`_bands_table`, O(bands)) when two bands overflow in one hop or
-    the empty slots exceed 20 % of a table.
+    one number and a band change swaps two. ``E[s, q] = max_{k in s} w_q(k)`` (q = 0
+    departure, 1 landing), ``E[s, 2 + q]`` its inverse, ``pa[k, q] = w_q(k) / E[s, q]``.
+
+    A table q is ``upos[q]`` units of equal weight ``wu[q]``; band s owns ``nun[q, s]`` of
+    them (``owner[q, :upos[q]]``) and offers ``C[q, s] >= `` its count of slots of weight
+    E[s, q], with C E <= nun wu. A draw takes a uniform unit (one 64-bit word, whose low
+    part keeps it with probability ``rho[q, s] = C E / (nun wu)``), a uniform slot of its
+    band and the box in it, if any, with ``pa`` (another word, :func:`_mul64`; ``rho`` and
+    ``pa`` are thresholds ``p SCALE63``): a box is drawn with probability w_q(n_b) / (upos
+    wu) exactly. Departure and landing each retry until kept (landing: an empty box, or
+    such a draw at the occupied boxes' envelope weight); j == i redraws both. One table
+    serves both draws when ``nq`` is 1 (landing is departure's shape times a constant).
+    When a band's count exceeds its slots, the band alone gets the units it now needs
+    (O(units), appended); every table is built anew (units of weight (occupied weight) /
+    (U / 2), U = owner's size, so half are used) when the units run out, the occupied
+    weight falls below ``theta`` of a table's, or the big box below its floor.
 
     A box holding more than half the departure weight (a condensate) is kept out of the
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
-    most pairs otherwise, are never proposed. It goes back at the next rebuild of all the
-    capacities (forced when it has lost half its particles) and at the end of the call.
-    ``wbuf``, ``idx``: scratch of 2 x bands; ``stats`` += (table rebuilds, of all
-    capacities or of one, departure draws, hops with a big box).
+    most pairs otherwise, are never proposed. It goes back at the next build of all the
+    tables (forced when it has lost half its particles) and at the end of the call.
+    ``stats`` += (table builds, band updates, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
-    Returns 0, or -1 on an absorbing state. The table rebuild is written out before and in
-    the loop: as a helper returning the new totals it cost ~5 % where rebuilds are frequent.
+    Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
+    block for builds and updates: helpers taking the arrays cost their reference counts
+    (~100 ns a call) where updates are frequent (benchmarks/boxes.md).
     """
-    eps = 0.05
     theta = 0.8
     qi = nq - 1
     qu = uint64(qi)
     M = n.size
+    G = C.shape[1] - 1
+    U = owner.shape[1]
+    todo = np.zeros(G + 1, dtype=np.int64)  # bands whose units are to be set
     kmax = state[1]
     big = -1
     H = clock[0]
     T = clock[1]
     So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
-    env = np.zeros(5)
     draws = 0
     with_big = 0
     code = 0
-    big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
-    G = _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps)
-    stats[0] += 1
-    env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
-    floor = n[big] // 2 if big >= 0 else 0
-    for _ in range(hops):
-        Gu = uint64(G)
+    env_o = env_i = occ_o = occ_i = ri = 0.0
+    nu_o = nu_i = uint64(1)
+    floor = 0
+    build = True
+    grow = grow2 = 0  # the bands a hop's two boxes entered
+    for h in range(hops + 1):
+        ntodo = 0
+        if grow > 0:
+            todo[0] = grow
+            ntodo = 1
+        if grow2 > 0 and grow2 != grow:
+            todo[ntodo] = grow2
+            ntodo += 1
+        while True:  # the tables: updated, or built (and updated) anew
+            if build:
+                big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
+                floor = n[big] // 2 if big >= 0 else 0
+                stats[0] += 1
+                ntodo = 0
+                occ_o = occ_i = 0.0
+                for s in range(1, G + 1):
+                    cnt = start[s + 1] - start[s]
+                    if cnt > 0:
+                        todo[ntodo] = s
+                        ntodo += 1
+                        occ_o += cnt * E[s, 0]
+                        occ_i += cnt * E[s, 1]
+                ri = occ_i / occ_o if nq == 1 and occ_o > 0.0 else 1.0
+                for q in range(nq):
+                    W = occ_o if q == 0 else occ_i
+                    wu[q] = W / (0.5 * U)
+                    wu[2 + q] = 1.0 / wu[q] if W > 0.0 else 0.0
+                    upos[q] = 0
+                    for s in range(1, G + 1):
+                        nun[q, s] = 0
+                        C[q, s] = 0 if E[s, q] > 0.0 else 1 << 60  # (weight 0: no units)
+                    owner[q, 0] = 0  # (no weight: unit 0, never drawn, to band 0)
+                build = False
+            ok = True
+            for t in range(ntodo):  # each band to C >= its count
+                su = uint64(todo[t])
+                cnt = start[su + uint64(1)] - start[su]
+                for q in range(nq):
+                    if cnt <= C[q, su]:
+                        continue
+                    Eq = E[su, q]
+                    need = int(np.ceil(cnt * Eq * wu[2 + q]))
+                    if need * wu[q] < cnt * Eq:
+                        need += 1
+                    d = max(need - nun[q, su], 0)
+                    need = nun[q, su] + d
+                    if upos[q] + d > U or wu[q] == 0.0:  # (0: built with no weight)
+                        ok = False
+                        break
+                    for u in range(uint64(upos[q]), uint64(upos[q] + d)):
+                        owner[q, u] = todo[t]
+                    upos[q] += d
+                    nun[q, su] = need
+                    cs = max(cnt, int(min(np.floor(need * wu[q] * E[su, 2 + q]), 2.0 ** 62)))
+                    C[q, su] = cs
+                    rho[q, su] = uint64(min(cs * Eq * wu[2 + q] / need, 1.0) * SCALE63)
+                    stats[1] += 1
+                if not ok:
+                    break
+            env_o = upos[0] * wu[0]
+            env_i = upos[qi] * wu[qi] * ri
+            nu_o, nu_i = uint64(max(upos[0], 1)), uint64(max(upos[qi], 1))
+            if ok and not (occ_o < theta * env_o or occ_i < theta * env_i):
+                break
+            build = True
+        if h == hops:
+            break
         Z = start[1]
         Zu = uint64(Z)
         lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Zu], pin_tab[Zu],
@@ -700,15 +683,14 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
             if t == 0:
                 i = big
             else:  # (the two draws written out: one try as an inlined helper, 0.27-0.39x)
-                while True:  # departure: a band by its envelope, a slot, the box's share
+                while True:  # departure: a unit, a slot of its band, the box's share
                     draws += 1
-                    g, lo = _mul64(_bits(rs), Gu)
-                    if (lo >> uint64(1)) >= prob[0, g]:
-                        g = uint64(alias[0, g])
-                    g1 = g + uint64(1)
-                    q, lo = _mul64(_bits(rs), uint64(cap[g1]))
-                    if q < uint64(start[g1 + uint64(1)] - start[g1]):
-                        iu = uint64(start[g1]) + q
+                    un, lo1 = _mul64(_bits(rs), nu_o)
+                    g = uint64(owner[0, un])
+                    q, lo = _mul64(_bits(rs), uint64(C[0, g]))
+                    if q < uint64(start[g + uint64(1)] - start[g]) and (
+                            (lo1 >> uint64(1)) < rho[0, g]):
+                        iu = uint64(start[g]) + q
                         if (lo >> uint64(1)) < pa[uint64(n[iu]), 0]:
                             i = np.int64(iu)
                             break
@@ -720,13 +702,12 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                     if u < w_empty:
                         j = min(int(u / w_empty * Z), Z - 1)
                         break
-                    g, lo = _mul64(_bits(rs), Gu)
-                    if (lo >> uint64(1)) >= prob[qu, g]:
-                        g = uint64(alias[qu, g])
-                    g1 = g + uint64(1)
-                    q, lo = _mul64(_bits(rs), uint64(cap[g1]))
-                    if q < uint64(start[g1 + uint64(1)] - start[g1]):
-                        ju = uint64(start[g1]) + q
+                    un, lo1 = _mul64(_bits(rs), nu_i)
+                    g = uint64(owner[qu, un])
+                    q, lo = _mul64(_bits(rs), uint64(C[qu, g]))
+                    if q < uint64(start[g + uint64(1)] - start[g]) and (
+                            (lo1 >> uint64(1)) < rho[qu, g]):
+                        ju = uint64(start[g]) + q
                         if (lo >> uint64(1)) < pa[uint64(n[ju]), 1]:
                             j = np.int64(ju)
                             break
@@ -739,8 +720,7 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
         m = n[ju]
         n[iu] = k - 1
         n[ju] = m + 1
-        full = False
-        grow = 0  # a band that outgrew its capacity
+        grow = grow2 = 0
         if i != big:
             ku = uint64(k)
             a, b = seg[ku], seg[ku - uint64(1)]
@@ -750,10 +730,9 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                 au, bu = uint64(a), uint64(b)
                 occ_o += E[bu, 0] - E[au, 0]
                 occ_i += E[bu, 1] - E[au, 1]
-                if b > 0 and start[bu + uint64(1)] - start[bu] > cap[bu]:
-                    grow = b
+                grow = b
         elif k - 1 < floor:
-            full = True
+            build = True
         if j != big:
             m_u = uint64(m)
             a, b = seg[m_u], seg[m_u + uint64(1)]
@@ -762,29 +741,15 @@ def hop_chunk_bands(c, n, start, cap, seg, E, pa, prob, alias, wbuf, idx, nq, wt
                 au, bu = uint64(a), uint64(b)
                 occ_o += E[bu, 0] - E[au, 0]
                 occ_i += E[bu, 1] - E[au, 1]
-                if start[bu + uint64(1)] - start[bu] > cap[bu]:
-                    full = full or grow > 0
-                    grow = b
-        if full or occ_o < theta * env_o or occ_i < theta * env_i:
-            big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
-            G = _bands_table(start, cap, E, prob, alias, wbuf, idx, env, nq, eps)
-            stats[0] += 1
-            env_o, env_i, occ_o, occ_i = env[0], env[1], env[2], env[3]
-            floor = n[big] // 2 if big >= 0 else 0
-        elif grow > 0:  # that band alone gets a new capacity, with the last slack
-            cap[grow] = start[grow + 1] - start[grow] + int(min(env[4] * E[grow, 2], 1e9))
-            G = max(G, grow)
-            _band_alias(cap, E, prob, alias, wbuf, idx, env, nq, G, occ_o, occ_i)
-            stats[0] += 1
-            env_o, env_i = env[0], env[1]
+                grow2 = b
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
         So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
     if big >= 0:  # the big box back among the bands: the state is left plain
         _set_big(n, start, seg, wt[:, 0], E[:, 0], np.inf, big)
-    stats[1] += draws
-    stats[2] += with_big
+    stats[2] += draws
+    stats[3] += with_big
     _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
     return code
 

@@ -237,8 +237,8 @@ class Hopper:
     boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
     with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
-    ``seg[k]`` of class k; a box is its place in ``n``), the capacities ``bcap``, the band
-    envelopes ``E`` and shares ``pa`` (``_kernels.hop_chunk_bands``). :meth:`start` opens a
+    ``seg[k]`` of class k; a box is its place in ``n``), the band envelopes ``E``, shares
+    ``pa`` and unit tables (``_kernels.hop_chunk_bands``). :meth:`start` opens a
     block of hops (running sums reset), :meth:`advance` runs hops, :meth:`averages` closes
     the block.
     """
@@ -285,27 +285,30 @@ class Hopper:
             G = int(seg[-1])
             self.bstart = np.zeros(G + 2, dtype=np.int64)
             self.bstart[1:] = np.cumsum(np.bincount(seg[n], minlength=G + 1))
-            self.bcap = np.zeros(G + 1, dtype=np.int64)
-            # one alias table serves both draws when W_in is W_out's shape times a constant
+            # one unit table serves both draws when W_in is W_out's shape times a constant
             # (W_in(N), which never acts, then extended by it, as the kernel's sums do)
             r = sr.iw[1:N].sum() / sr.o[1:N].sum() if N >= 2 else 1.0
             self.nq = 1 if np.allclose(sr.iw[1:N], r * sr.o[1:N], rtol=1e-12, atol=0) else 2
             if self.nq == 1:
                 sr.iw[N] = r * sr.o[N]
             w = np.column_stack((sr.o, sr.iw))
-            self.E = np.zeros((G + 1, 3))  # band envelopes of (o, iw), and 1 / E_o (0 for 0)
+            self.E = np.zeros((G + 1, 4))  # band envelopes of (o, iw) and their inverses
             self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
-            np.divide(1.0, self.E[:, 0], out=self.E[:, 2], where=self.E[:, 0] > 0)
+            np.divide(1.0, self.E[:, :2], out=self.E[:, 2:], where=self.E[:, :2] > 0)
             Es = self.E[seg, :2]
-            # the shares w / E as thresholds of 63-bit uniforms (_kernels.SCALE63), as the
-            # alias table's probabilities (_kernels._band_alias)
+            # the shares w / E as thresholds of 63-bit uniforms (_kernels.SCALE63)
             pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
             self.pa = (pa * _kernels.SCALE63).astype(np.uint64)
-            self.prob = np.zeros((2, G), dtype=np.uint64)
-            self.alias = np.zeros((2, G), dtype=np.int64)
-            self.wbuf, self.idx = np.zeros((2, G)), np.zeros((2, G), dtype=np.int64)
-            self.stats = np.zeros(3, dtype=np.int64)  # table builds, departure draws, hops
-            # with a box out of the bands (_kernels.hop_chunk_bands)
+            # units: 16 per band (half used when a table is built), a power of two
+            U = 1 << int(np.ceil(np.log2(16 * G)))
+            self.owner = np.zeros((2, U), dtype=np.int32)
+            self.upos = np.zeros(2, dtype=np.int64)
+            self.nun = np.zeros((2, G + 1), dtype=np.int64)
+            self.C = np.zeros((2, G + 1), dtype=np.int64)
+            self.rho = np.zeros((2, G + 1), dtype=np.uint64)
+            self.wu = np.zeros(4)
+            # table builds, band updates, departure draws, hops with a box out of the bands
+            self.stats = np.zeros(4, dtype=np.int64)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
@@ -350,8 +353,8 @@ class Hopper:
                 sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
         elif self.sampler == "bands":
             code = _kernels.hop_chunk_bands(
-                self.c, self.n, self.bstart, self.bcap, self.seg, self.E,
-                self.pa, self.prob, self.alias, self.wbuf, self.idx, self.nq, self.wt, sr.e,
+                self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
+                self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
                 sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc,
                 self.clock, self.state, self.stats)
         else:

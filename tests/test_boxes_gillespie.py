@@ -1,7 +1,7 @@
 """Gillespie simulation against exact laws (stated seeds, sizes and p-thresholds)."""
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 from numba import njit
 
@@ -117,13 +117,17 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     """After 10^5 hops (seed 8, N = 200, M = 25, k_max well into the ratio bands) the bands
     sampler's state agrees with itself: c is the histogram of n, n holds every box in its
     band's segment (from bstart, the empty boxes first; a box taken out of the bands is put
-    back when a call ends), and the tables were built more than once."""
+    back when a call ends), the tables were built more than once and updated band by band
+    in between, and (without a big box) they draw each box by its weight."""
     M = 25
     run = _run_hopper(rates, beta, 200, M, 8, "bands")  # checks c
     assert run.nq == nq and run.k_max > 12
-    assert np.array_equal(run.seg[run.n], np.repeat(np.arange(run.bcap.size), np.diff(run.bstart)))
+    assert np.array_equal(run.seg[run.n], np.repeat(np.arange(run.E.shape[0]), np.diff(run.bstart)))
     assert run.bstart[-1] == M
-    assert run.stats[0] > 4 and run.stats[1] >= 10 ** 5
+    assert run.stats[0] > 4 and run.stats[1] > run.stats[0] and run.stats[2] >= 10 ** 5
+    if rates != "power":  # (at power(1.5) a box may hold most of the weight: out of the tables)
+        assert _no_big_box(run)
+        _check_unit_tables(run)  # as updated band by band since the last build
 
 
 @njit
@@ -138,20 +142,6 @@ def test_integer_powers_of_mu_by_products(mu, p):
     mu to a float power, by pow)."""
     assert np.isclose(_power_of_mu(mu, p), mu ** p, rtol=8 * np.finfo(float).eps, atol=0)
     assert _power_of_mu(mu, p + 0.5) == mu ** (p + 0.5)
-
-
-@given(w=st.lists(st.floats(0.0, 1e6), min_size=1, max_size=70).filter(lambda w: sum(w) > 0))
-def test_alias_table_reproduces_the_weights(w):
-    """Walker's table drawn as the bands sampler draws it: entry g is taken with
-    probability (prob[g] + sum of 1 - prob[h] over the h aliased to g) / G = w_g / sum w."""
-    w = np.array(w)
-    G = w.size
-    prob, alias, idx = np.zeros(G), np.zeros(G, dtype=np.int64), np.zeros((2, G), dtype=np.int64)
-    tot = _kernels.build_alias(w, prob, alias, idx[0], idx[1])
-    p = prob.copy()
-    np.add.at(p, alias, 1.0 - prob)
-    assert np.isclose(tot, w.sum(), rtol=1e-12)
-    assert np.allclose(p / G, w / w.sum(), rtol=1e-9, atol=1e-12)
 
 
 @given(beta=st.floats(0.0, 1.0), n0=st.floats(1.0, 1e6), m=st.integers(1, 10 ** 7))
@@ -219,28 +209,50 @@ def test_mul64_is_the_exact_128_bit_product(a, b):
     assert (int(hi) << 64) + int(lo) == a * b
 
 
-@given(w=st.lists(st.floats(1e-3, 1e6), min_size=1, max_size=40),
-       slots=st.lists(st.integers(0, 10 ** 6), min_size=40, max_size=40))
-def test_band_alias_thresholds_reproduce_the_band_weights(w, slots):
-    """The bands sampler's alias table as it draws it (band g if the 63-bit fraction is below
-    prob[g], else alias[g]): band g is taken with probability (prob[g] + sum of 2^63 -
-    prob[h] over the h aliased to g) / (G 2^63) = cap_g E_g / sum cap E (rtol 1e-9)."""
-    G = len(w)
-    cap = np.array([0] + slots[:G], dtype=np.int64)
-    cap[1] = max(cap[1], 1)  # some weight
-    E = np.zeros((G + 1, 3))
-    E[1:, 0] = w
-    prob, alias = np.zeros((2, G), dtype=np.uint64), np.zeros((2, G), dtype=np.int64)
-    env = np.zeros(5)
-    _kernels._band_alias(cap, E, prob, alias, np.zeros((2, G)), np.zeros((2, G), dtype=np.int64),
-                         env, 1, G, 1.0, 1.0)
-    weights = cap[1:] * E[1:, 0]
-    assert np.all(prob[0] <= 2 ** 63)
-    p = prob[0].astype(float)
-    taken = p.copy()
-    np.add.at(taken, alias[0], 2.0 ** 63 - p)
-    assert np.isclose(env[0], weights.sum(), rtol=1e-12)
-    assert np.allclose(taken / (G * 2.0 ** 63), weights / weights.sum(), rtol=1e-9, atol=1e-12)
+def _check_unit_tables(run):
+    """The bands sampler's unit tables as it draws: a box b of band s is taken with
+    probability (units of s / upos) (1 / C_s) (rho_s / 2^63) (pa[n_b] / 2^63), which must be
+    w(n_b) / (upos wu) for departure, and for landing (its own table, or departure's when W_in
+    is W_out's shape times r: then w_in(n_b) / (r upos wu)), to round-off; every band's slots
+    hold its boxes, and the owners count each band's units."""
+    G = run.E.shape[0] - 1
+    count = np.diff(run.bstart)
+    band = np.repeat(np.arange(G + 1), count)
+    occ = band > 0
+    s, k = band[occ], run.n[occ]
+    for col, w in ((0, run.sr.o), (1, run.sr.iw)):
+        q = min(col, run.nq - 1)
+        upos = run.upos[q]
+        units = np.bincount(run.owner[q, :upos], minlength=G + 1)
+        held = (count > 0) & (run.E[:, q] > 0)
+        held[0] = False
+        assert np.array_equal(units[held], run.nun[q, held]) and units[0] == 0
+        assert np.all(run.C[q, held] >= count[held])
+        p = units[s] / upos / run.C[q, s] * (run.rho[q, s] / 2.0 ** 63) * (run.pa[k, col] / 2.0 ** 63)
+        r = run.E[s, col] / run.E[s, q]  # 1, or landing's constant ratio to departure
+        assert np.allclose(r, r[0], rtol=1e-12)
+        assert np.allclose(p * upos * run.wu[q] * r, w[k], rtol=1e-12, atol=0)
+
+
+def _no_big_box(run):
+    """No box holds more than half the departure weight (else it is out of the tables)."""
+    o = run.sr.o[run.n]
+    return run.n.max() < 8 or not o.max() > 0.5 * o.sum()
+
+
+@given(N=st.integers(1, 400), M=st.integers(1, 40), seed=st.integers(0, 2 ** 32 - 1),
+       model=st.sampled_from([("power", 1.5), ("biased", None), ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None)]))
+def test_unit_tables_draw_each_box_with_its_weight(N, M, seed, model):
+    """Tables built for a random placement (a zero-hop call) draw every box exactly by its
+    weight (:func:`_check_unit_tables`), one table for power and biased, two for (m + 1)/N."""
+    rng = np.random.default_rng(seed)
+    run = gillespie.Hopper(boxes.make(*model).bind(N, M), N, M, gillespie._placement(N, M, rng), rng,
+                           "bands")
+    assume(_no_big_box(run))
+    run.start()
+    run.advance(0)
+    assert run.stats[0] == 1 and run.nq == (2 if isinstance(model[0], dict) else 1)
+    _check_unit_tables(run)
 
 
 def test_peek_gives_the_next_three_uniforms_and_keeps_the_state():
