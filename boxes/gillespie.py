@@ -200,7 +200,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     filling (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands,
     Fenwick if the rates do not depend on m (unbiased: a tree of ~20 classes);
     at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
-    N >= 10^5, or a draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
+    N >= 10^4 (measured on the Sapphire Rapids-class Xeon with the units of bands), or a
+    draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
     the 4N-byte particle array; bands reads arrays of size M). Other rates (convex power
     among them) get bands where no band's rates vary by more than 4x (a drawn box is kept
     with probability >= 1/4), except at light filling with M < 5*10^3, where Fenwick's
@@ -223,7 +224,7 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
         if light:
             return "slots" if M < 50_000 else ("bands" if particle else "fenwick")
         rejects = any(b not in (0.0, 1.0) for b in shapes)
-        far = (rejects and N >= 100_000) or (particle and N >= 500_000)
+        far = (rejects and N >= 10_000) or (particle and N >= 500_000)
         return "bands" if far else "slots"
     if _band_shares(sr) < 0.25 or (light and M < 5_000):
         return "fenwick"
