@@ -204,8 +204,9 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
     the 4N-byte particle array; bands reads arrays of size M). Other rates (convex power
     among them) get bands where no band's rates vary by more than 4x (a drawn box is kept
-    with probability >= 1/4), except at light filling with M < 5*10^3, where Fenwick's
-    class tree is short; else Fenwick."""
+    with probability >= 1/4), except at light filling with N < 500, where Fenwick's class
+    tree is short (set on the Sapphire Rapids-class Xeon with the units of bands; before,
+    M < 5*10^3); else Fenwick."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = _exponents(sr)
@@ -226,7 +227,7 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
         rejects = any(b not in (0.0, 1.0) for b in shapes)
         far = (rejects and N >= 10_000) or (particle and N >= 500_000)
         return "bands" if far else "slots"
-    if _band_shares(sr) < 0.25 or (light and M < 5_000):
+    if _band_shares(sr) < 0.25 or (light and N < 500):
         return "fenwick"
     return "bands"
 

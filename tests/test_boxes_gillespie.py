@@ -58,14 +58,15 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     ("power", 0.5, 10 ** 6, 10 ** 4, "bands", True), ("biased", None, 10 ** 6, 10 ** 4, "bands", True),
     ("biased", None, 4 * 10 ** 5, 10 ** 3, "slots", True), ("unbiased", None, 10 ** 6, 10 ** 4, "slots", True),
     ("power", 0.5, 10 ** 5, 10 ** 4, "bands", True), ("power", 1.5, 10 ** 4, 10 ** 4, "bands", False),
-    ("power", 1.5, 10 ** 3, 10 ** 3, "fenwick", False)])
+    ("power", 1.5, 10 ** 3, 10 ** 3, "bands", False), ("power", 1.95, 300, 300, "fenwick", False),
+    ("power", 1.95, 2000, 10 ** 3, "bands", False)])
 def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
     """Slots exactly where they apply (W_out and W_in both g m^beta, 0 <= beta <= 1); auto
     takes bands instead at light filling (N <= 2M) with M >= 5*10^4 (Fenwick for rates
     constant in m), and at heavy filling with rejection and N >= 10^4 or a particle drawn
     and N >= 5*10^5; other rates get bands
     unless a band's rates vary by more than 4x (m^12 over m = 5, 6: (5/6)^12 = 0.11) or the
-    filling is light with M < 5*10^3, else Fenwick."""
+    filling is light with N < 500, else Fenwick."""
     sr = gillespie.separable(boxes.make(rates, beta).bind(N, M), N, M)
     assert gillespie.sampler_for(sr) == auto
     if slots_apply:
