@@ -195,8 +195,9 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
     (O(log k_max)) for any separable rates. ``"auto"`` takes, by the samplers measured side
-    by side on a Skylake-SP Xeon (benchmarks/boxes.md; on a Sapphire Rapids-class one it
-    is the fastest or within 13 % of it at all 65 points), for rates slots can take: at light
+    by side on a Skylake-SP Xeon and, for two thresholds, on a Sapphire Rapids-class one
+    (benchmarks/boxes.md; there it is the fastest at 62 of 65 points, within 26 % at the
+    rest), for rates slots can take: at light
     filling (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands,
     Fenwick if the rates do not depend on m (unbiased: a tree of ~20 classes);
     at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
