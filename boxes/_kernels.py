@@ -144,11 +144,14 @@ def _prefetch(typingctx, arr, i):
 @njit(cache=True)
 def build_tree(c, wt, tree, cap):
     """Fill the Fenwick tree (rows 1..cap, which must be zero) from the counts ``c`` and the
-    weights ``wt[k] = (o, iw, ...)[k]``; O(cap)."""
-    n = min(c.size - 1, cap)
-    for k in range(1, n + 1):
-        tree[k, 0] += c[k] * wt[k, 0]
-        tree[k, 1] += c[k] * wt[k, 1]
+    weights ``wt[k] = (o, iw, ...)[k]``; O(cap). Every node up to cap passes its sum on to
+    its parent, the nodes above the last class (N < k <= cap, no class of their own)
+    included: else the classes under them would be missing from the total."""
+    N = c.size - 1
+    for k in range(1, cap + 1):
+        if k <= N:
+            tree[k, 0] += c[k] * wt[k, 0]
+            tree[k, 1] += c[k] * wt[k, 1]
         parent = k + (k & -k)
         if parent <= cap:
             tree[parent, 0] += tree[k, 0]

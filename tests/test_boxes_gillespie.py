@@ -27,6 +27,7 @@ MU_CUBED = boxes.RateModel("mu^3", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*m**2
      "fenwick"),
     ("biased", None, 8, 4, 12, "bands"), ("power", 0.5, 8, 4, 13, "bands"),
     ("power", 1.5, 12, 3, 19, "bands"), ("power", 1.95, 20, 3, 21, "bands"),
+    ("power", 1.95, 20, 3, 21, "fenwick"),
     ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
      "bands"), (MU_HALF, None, 8, 4, 22, "fenwick"), (MU_CUBED, None, 9, 3, 23, "bands")])
@@ -36,7 +37,8 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     (Bonferroni over the bins), for each sampler that applies (bands: classes 5..20 in
     bands of two to four, where the drawn box is kept with its share; at power(1.95),
     N = 20, M = 3, a box holding most of the weight is out of the bands in ~98 % of the
-    hops; the two models in mu give the kernels mu^p by pow and by products)."""
+    hops; the two models in mu give the kernels mu^p by pow and by products; Fenwick there
+    starts blocks with k_max > 16, so its tree of 32 rows has nodes above the last class)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -144,6 +146,30 @@ def test_integer_powers_of_mu_by_products(mu, p):
     mu to a float power, by pow)."""
     assert np.isclose(_power_of_mu(mu, p), mu ** p, rtol=8 * np.finfo(float).eps, atol=0)
     assert _power_of_mu(mu, p + 0.5) == mu ** (p + 0.5)
+
+
+@given(c=st.lists(st.integers(0, 50), min_size=2, max_size=80), extra=st.integers(0, 2),
+       seed=st.integers(0, 2 ** 32 - 1))
+def test_fenwick_tree_holds_every_prefix_sum(c, extra, seed):
+    """build_tree for any tree size from the smallest power of two above the top class up
+    to 4x beyond (rows above N included, as Hopper.start and the kernel's growth make
+    them): every prefix sum, walked down the tree, is the sum of c[k] wt[k] over k <= K,
+    the total included (rtol 1e-12)."""
+    c = np.array(c, dtype=np.int64)
+    wt = np.random.default_rng(seed).uniform(0.0, 10.0, (c.size, 4))
+    top = int(np.flatnonzero(c)[-1]) if c.any() else 0
+    cap = 1 << (int(np.ceil(np.log2(top + 1))) + extra)
+    tree = np.zeros((cap + 1, 2))
+    _kernels.build_tree(c, wt, tree, cap)
+    w = np.zeros((cap + 1, 2))
+    n = min(c.size, cap + 1)
+    w[1:n] = c[1:n, None] * wt[1:n, :2]
+    for K in range(1, cap + 1):
+        got, i = np.zeros(2), K
+        while i > 0:
+            got += tree[i]
+            i -= i & -i
+        assert np.allclose(got, w[: K + 1].sum(axis=0), rtol=1e-12, atol=1e-12)
 
 
 @given(beta=st.floats(0.0, 1.0), n0=st.floats(1.0, 1e6), m=st.integers(1, 10 ** 7))
