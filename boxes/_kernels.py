@@ -562,7 +562,8 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     When a band's count exceeds its slots, the band alone gets the units it now needs
     (O(units), appended); every table is built anew (units of weight (occupied weight) /
     (U / 2), U = owner's size, so half are used) when the units run out, the occupied
-    weight falls below ``theta`` of a table's, or the big box below its floor.
+    weight falls below ``theta`` of a table's, a band gains a box in a table built with no
+    weight, or the big box falls below its floor.
 
     A box holding more than half the departure weight (a condensate) is kept out of the
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
