@@ -637,12 +637,16 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                     if cnt <= C[q, su]:
                         continue
                     Eq = E[su, q]
-                    need = int(np.ceil(cnt * Eq * wu[2 + q]))
+                    fneed = np.ceil(cnt * Eq * wu[2 + q])
+                    if not fneed < U or wu[q] == 0.0:  # more than a table (or built with
+                        ok = False  # no weight): all anew, with this band's weight
+                        break
+                    need = int(fneed)
                     if need * wu[q] < cnt * Eq:
                         need += 1
                     d = max(need - nun[q, su], 0)
                     need = nun[q, su] + d
-                    if upos[q] + d > U or wu[q] == 0.0:  # (0: built with no weight)
+                    if upos[q] + d > U:
                         ok = False
                         break
                     for u in range(uint64(upos[q]), uint64(upos[q] + d)):
