@@ -573,8 +573,9 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     ``stats`` += (table builds, band updates, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
-    block for builds and updates: helpers taking the arrays cost their reference counts
-    (~100 ns a call) where updates are frequent (benchmarks/boxes.md).
+    block for builds and updates (helpers taking the arrays cost their reference counts,
+    ~75 ns a call, where updates are frequent: benchmarks/boxes.md); it also runs after the
+    last hop, so the tables a call leaves match its state.
     """
     theta = 0.8
     qi = nq - 1

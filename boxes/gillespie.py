@@ -302,7 +302,7 @@ class Hopper:
             # the shares w / E as thresholds of 63-bit uniforms (_kernels.SCALE63)
             pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
             self.pa = (pa * _kernels.SCALE63).astype(np.uint64)
-            # units: 16 per band (half used when a table is built), a power of two
+            # units: the power of two at or above 16 per band (half used at a build)
             U = 1 << int(np.ceil(np.log2(16 * G)))
             self.owner = np.zeros((2, U), dtype=np.int32)
             self.upos = np.zeros(2, dtype=np.int64)
