@@ -190,6 +190,27 @@ def _count_partitions(N: int, M: int) -> int:
     return int(table[N])
 
 
+GTH_STATES = 1500  # finite_law: the dense GTH solve up to this many states, sparse LU above
+
+
+def _gth(R: np.ndarray) -> np.ndarray:
+    """Stationary vector of the generator with off-diagonal rates ``R`` (its diagonal is
+    ignored) by state reduction (Grassmann, Taksar and Heyman 1985): the states are censored
+    one by one from the last, with sums and products only, no subtraction, so every entry
+    has a relative error of a few n 2^-53 however small it is (O'Cinneide 1993), where a
+    linear solve gives the small ones only to ~2^-53 of the largest. O(n^3)."""
+    A = np.array(R, dtype=float)
+    n = A.shape[0]
+    for k in range(n - 1, 0, -1):
+        A[:k, k] /= A[k, :k].sum()  # the chance that k, left, goes to each state below it
+        A[:k, :k] += np.outer(A[:k, k], A[k, :k])  # paths through k (the diagonal unused)
+    pi = np.zeros(n)
+    pi[0] = 1.0
+    for j in range(1, n):
+        pi[j] = pi[:j] @ A[:j, j]
+    return pi / pi.sum()
+
+
 def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None = None,
                max_states: int = 200_000) -> Law:
     """Exact f_M(m) of the finite system by enumerating its Markov chain.
@@ -199,7 +220,10 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
     the rates evaluated at the state's ``P0 = c_0/M`` and ``mu = 1/sum_i n_i^mu_beta``.
     ``average = "time"`` gives the stationary vector pi of the generator; ``"hop"`` the jump
     chain's, pi(c) Lambda(c) normalised (Lambda = total hop rate). Returns
-    ``f(m) = sum_c pi(c) c_m / M``.
+    ``f(m) = sum_c pi(c) c_m / M``. pi is solved by GTH state reduction (:func:`_gth`) up
+    to ``GTH_STATES`` states, to a relative error of round-off in every entry (the hop law
+    multiplies the smallest by the largest Lambda), above by sparse LU (each entry to
+    round-off of the largest).
     """
     if average not in ("time", "hop"):
         raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
@@ -238,11 +262,12 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
                 cols.append(index[d.tobytes()])
                 vals.append(rate)
                 out_rate[i] += rate
-    Q = sparse.csr_matrix((vals, (rows, cols)), shape=(n, n)) - sparse.diags(out_rate)
     if n == 1:
         pi = np.ones(1)
+    elif n <= GTH_STATES:
+        pi = _gth(sparse.coo_matrix((vals, (rows, cols)), shape=(n, n)).toarray())
     else:
-        A = Q.T.tolil()
+        A = (sparse.csr_matrix((vals, (rows, cols)), shape=(n, n)) - sparse.diags(out_rate)).T.tolil()
         A[0, :] = 1.0
         b = np.zeros(n)
         b[0] = 1.0

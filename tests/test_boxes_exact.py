@@ -88,6 +88,18 @@ def test_enumeration_agrees_with_product_measure(average):
     assert np.abs(a.P - b.P).max() < 1e-13
 
 
+@pytest.mark.parametrize("average", ["time", "hop"])
+def test_enumeration_resolves_every_bin_however_small(average):
+    """W_in = 1/M, W_out = m^12 at N = 30, M = 3: f spans 150 decades and Lambda 17. The
+    enumeration (GTH, no subtraction) agrees with the product measure in every bin to rtol
+    1e-12; a linear solve gives the small bins only to ~1e-16 absolute."""
+    rates = {"W_in": "1/M", "W_out": "m**12"}
+    a = boxes.finite_law(rates, 30, 3, average).P
+    b = boxes.product_law(rates, 30, 3, average).P
+    assert b.min() < 1e-140 and np.all(b > 0)
+    assert np.allclose(a, b, rtol=1e-12, atol=0)
+
+
 def test_unbiased_finite_law_is_uniform_over_compositions():
     N, M = 40, 7
     m = np.arange(N + 1)
