@@ -25,11 +25,15 @@ casts gave 1.25-1.45x to the bands kernel (on top of its draws from 64-bit words
 and 1.13-1.43x to slots (benchmarks/boxes.md).
 
 Averages are accumulated lazily on two clocks: hops H (the jump chain) and time T (each
-state weighted by its mean holding time 1/Lambda, Lambda = total hop rate). The sum over a
-block of class k's count, ``sum c[k] dH``, is kept as ``acc[k, 0] + c[k] H``: when c[k]
-changes by d at clock H, ``acc[k, 0] -= d H`` (likewise ``acc[k, 1]`` with T), so a change
-costs one update per clock and nothing is done for the classes that do not change. On the
-hop clock every term is an integer below 2^53, so those sums are exact.
+state weighted by its mean holding time 1/Lambda, Lambda = total hop rate), so nothing is
+done for the classes that do not change. The sum over a block of class k's count,
+``sum c[k] dH``, is kept as ``acc[k, 0] + c[k] H``: when c[k] changes by d at clock H,
+``acc[k, 0] -= d H``; every term is an integer below 2^53, so those sums are exact. On the
+time clock, whose steps can span many decades (a condensate holds for 10^13 times a state
+next to it), a change adds c[k] times the time since the class last changed to
+``acc[k, 1]`` and keeps that time in ``acc[k, 2:4]``; T is a sum of two doubles
+(:func:`_tick`), so each class's integral has round-off error relative to itself, not to T
+(the form ``acc - d T`` of the hop clock lost the classes holding < ~1e-13 of the time).
 """
 from __future__ import annotations
 
@@ -230,56 +234,134 @@ def _powmu_impl(mu, p):
 
 
 @njit(cache=True, inline="always")
-def _change(c, cls, d, H, T, acc):
-    """Class ``cls`` gains ``d`` boxes at the clocks (H, T)."""
-    c[cls] += d
+def _change(c, cls, d, H, T, Tl, acc):
+    """Class ``cls`` gains ``d`` boxes at the clocks H and T + Tl (module docstring)."""
+    old = c[cls]
+    c[cls] = old + d
     acc[cls, 0] -= d * H
-    acc[cls, 1] -= d * T
+    acc[cls, 1] += old * ((T - acc[cls, 2]) + (Tl - acc[cls, 3]))
+    acc[cls, 2] = T
+    acc[cls, 3] = Tl
 
 
 @njit(cache=True, inline="always")
-def _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu):
+def _tick(T, Tl, dt):
+    """``T + Tl`` advanced by ``dt > 0`` as a sum of two doubles (Knuth's TwoSum: the
+    rounding error of ``T + dt`` is carried in ``Tl``)."""
+    s = T + dt
+    b = s - T
+    return s, Tl + ((T - (s - b)) + (dt - b))
+
+
+@njit(cache=True, inline="always")
+def _recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu):
     """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Returns
-    the class sums ``sum_k c[k] wt[k, q]`` (columns o, iw, o iw, kb) updated, which the
-    kernels keep in local variables (in an array, their stores and reloads cost 15-25 % of
-    a slots hop)."""
+    the sums updated: ``(Ro, Ri, Roi)`` of ``wt``'s columns (o, iw, o iw) over every box but
+    the designated one, whose moves (``db``: it departed, ``lb``: it landed) they leave
+    out, and ``S_mu`` (column kb) over all. The kernels keep them in local variables (in an
+    array, their stores and reloads cost 15-25 % of a slots hop)."""
     ku, lu = uint64(k), uint64(l)
     kd, lp = ku - uint64(1), lu + uint64(1)
-    _change(c, ku, -1, H, T, acc)
-    _change(c, kd, 1, H, T, acc)
-    _change(c, lu, -1, H, T, acc)
-    _change(c, lp, 1, H, T, acc)
-    return (So + ((wt[kd, 0] - wt[ku, 0]) + (wt[lp, 0] - wt[lu, 0])),
-            Si + ((wt[kd, 1] - wt[ku, 1]) + (wt[lp, 1] - wt[lu, 1])),
-            S_oi + ((wt[kd, 2] - wt[ku, 2]) + (wt[lp, 2] - wt[lu, 2])),
+    _change(c, ku, -1, H, T, Tl, acc)
+    _change(c, kd, 1, H, T, Tl, acc)
+    _change(c, lu, -1, H, T, Tl, acc)
+    _change(c, lp, 1, H, T, Tl, acc)
+    fk = 0.0 if db else 1.0  # (exact: the sums of the moves not left out)
+    fl = 0.0 if lb else 1.0
+    return (Ro + (fk * (wt[kd, 0] - wt[ku, 0]) + fl * (wt[lp, 0] - wt[lu, 0])),
+            Ri + (fk * (wt[kd, 1] - wt[ku, 1]) + fl * (wt[lp, 1] - wt[lu, 1])),
+            Roi + (fk * (wt[kd, 2] - wt[ku, 2]) + fl * (wt[lp, 2] - wt[lu, 2])),
             S_mu + ((wt[kd, 3] - wt[ku, 3]) + (wt[lp, 3] - wt[lu, 3])))
 
 
 @njit(cache=True, inline="always")
-def _hop_rate(Z, So, Si, S_oi, S_mu, e_Z, pin_Z, pout_Z, p_e, p_in, p_out, use_mu):
-    """``(lam, w_empty, w_occ, a_in)``: the total hop rate Lambda and the landing weights of
-    the empty and the occupied boxes, from the class sums ``(So, Si, S_oi, S_mu)`` and the
-    rate tables' values at ``Z`` (numbers, not the tables: with the tables and branches in
-    here, numba kept their reference counts in every hop; benchmarks/boxes.md). Without mu
-    (whose exponents are then 0) nothing is raised: the products cost 10-25 % of an
-    unbiased or biased hop."""
+def _designate(c, k, l, kb):
+    """``(db, lb, kb)`` for a hop from class k to class l, the designated box a box of class
+    ``kb`` (boxes of a class are exchangeable, so which one is a label): a departure from kb
+    is the designated box's only when it is the class's last box, a landing on kb always
+    is. Started in the top class, the designated box stays in it."""
+    db = k == kb and c[uint64(k)] == 1
+    lb = l == kb
+    return db, lb, (k - 1 if db else (l + 1 if lb else kb))
+
+
+@njit(cache=True, inline="always")
+def _hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_Z, pin_Z, pout_Z, p_e, p_in, p_out, use_mu):
+    """``(lam, w_empty, a_in, Lp)``: the total hop rate Lambda, the landing weight of the
+    empty boxes, the landing factor and ``Lp`` = the landing weight of all boxes but the
+    designated one, from the sums ``(Ro, Ri, Roi)`` over those boxes (:func:`_recount`),
+    ``S_mu``, the designated box's weights ``(ob, ib)`` and the rate tables' values at
+    ``Z`` (numbers, not the tables: with the tables and branches in here, numba kept their
+    reference counts in every hop; benchmarks/boxes.md). Without mu (whose exponents are
+    then 0) nothing is raised: the products cost 10-25 % of an unbiased or biased hop.
+
+    Lambda / a_out = sum_{i != j} o_i w_j = ob Lp + Ro (w_empty + a_in ib) + a_in (Ro Ri - Roi).
+    Every term is >= 0, and where ib is the largest iw (the designated box in the top class,
+    rates increasing in m), Roi <= ib Ro: the last two terms are >= a_in Ro Ri, so the
+    rounding of Ro Ri - Roi is a round-off of Lambda. (The same sum over all boxes,
+    So (w_empty + a_in Si) - a_in S_oi, cancels when one box holds nearly all the weight.)"""
     a_in, a_out, w_empty = pin_Z, pout_Z, e_Z * Z
     if use_mu:  # (else the exponents are 0)
         mu = 1.0 / S_mu
         a_in *= _powmu(mu, p_in)
         a_out *= _powmu(mu, p_out)
         w_empty *= _powmu(mu, p_e)
-    w_occ = a_in * Si
-    return a_out * (So * (w_empty + w_occ) - a_in * S_oi), w_empty, w_occ, a_in
+    Lp = w_empty + a_in * Ri
+    lam = a_out * (ob * Lp + Ro * (w_empty + a_in * ib) + a_in * (Ro * Ri - Roi))
+    return lam, w_empty, a_in, Lp
+
+
+DRIFT = 2.0 ** -10  # a running sum below this share of its peak is summed anew (_stale)
 
 
 @njit(cache=True, inline="always")
-def _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax):
-    """A kernel's end: the clocks, class sums and k_max back into ``clock`` and ``state``."""
+def _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu):
+    """The running sums' peaks since they were last summed anew, and whether one sum fell
+    below ``DRIFT`` of its peak. A sum updated n times carries an error up to ~n 2^-53 of
+    its peak (each update's terms are the weights of boxes it holds): it is summed anew
+    (:func:`_rest_sums`) before that can exceed ~n 2^-43 of its value."""
+    po, pi, poi, pmu = max(po, Ro), max(pi, Ri), max(poi, Roi), max(pmu, S_mu)
+    stale = (Ro < DRIFT * po) | (Ri < DRIFT * pi) | (Roi < DRIFT * poi) | (S_mu < DRIFT * pmu)
+    return po, pi, poi, pmu, stale
+
+
+@njit(cache=True)
+def _rest_sums(c, top, kb, wt):
+    """``(Ro, Ri, Roi, S_mu)`` summed anew from the classes 0..top, a box of class kb (the
+    designated one) left out of the first three."""
+    s0 = s1 = s2 = s3 = 0.0
+    for k in range(top + 1):
+        ku = uint64(k)
+        n = c[ku] - (1 if k == kb else 0)
+        s0 += n * wt[ku, 0]
+        s1 += n * wt[ku, 1]
+        s2 += n * wt[ku, 2]
+        s3 += c[ku] * wt[ku, 3]
+    return s0, s1, s2, s3
+
+
+@njit(cache=True, inline="always")
+def _close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb):
+    """A kernel's end: the clocks, sums, their peaks, k_max and the designated box's class
+    back into ``clock`` and ``state``."""
     clock[0] = H
-    clock[1] = T
-    clock[2], clock[3], clock[4], clock[5] = So, Si, S_oi, S_mu
+    clock[1], clock[10] = T, Tl
+    clock[2], clock[3], clock[4], clock[5] = Ro, Ri, Roi, S_mu
+    clock[6], clock[7], clock[8], clock[9] = po, pi, poi, pmu
     state[1] = kmax
+    state[2] = kb
+
+
+@njit(cache=True)
+def _refresh(c, tree, cap, kmax, kb, wt):
+    """The sums summed anew (:func:`_rest_sums`), and, with a tree (``cap`` > 0), the tree
+    built anew from the boxes but the designated one."""
+    if cap > 0:
+        tree[: cap + 1] = 0.0
+        c[kb] -= 1
+        build_tree(c, wt, tree, cap)
+        c[kb] += 1
+    return _rest_sums(c, kmax, kb, wt)
 
 
 @njit(cache=True)
@@ -287,59 +369,90 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
               hops, rs, acc, clock):
     """Advance ``hops`` hops in place.
 
-    ``state`` = [cap, k_max] (int64): tree size (a power of two, grown as classes appear)
-    and largest class seen. ``wt[k]`` = (o, iw, o iw, kb)[k]. ``clock`` = [hops, time, So,
-    Si, S_oi, S_mu] (float64), the last four the class sums of ``wt``'s columns (S_oi for
-    the self-pair term of Lambda). ``rs``: the state of :func:`uniform`. Returns 0, or -1
-    if the total rate vanished (absorbing state).
+    ``state`` = [cap, k_max, kb] (int64): tree size (a power of two, grown as classes
+    appear), largest class seen and the designated box's class (:func:`_designate`: the
+    top class). The tree holds the boxes but the designated one; ``wt[k]`` = (o, iw, o iw,
+    kb)[k]. ``clock`` = [hops, time, Ro, Ri, Roi, S_mu, the peaks of those four, time's
+    rounding error Tl] (float64): the sums of ``wt``'s columns over the same boxes (S_mu
+    over all; :func:`_recount`), summed anew with the tree when one falls far below its
+    peak (:func:`_stale`); ``acc`` (per class) as in the module docstring. A pair is drawn as designated -> other, other -> designated or
+    other -> other by their weights (the last redrawn when i == j): the self-pairs of a
+    box holding most of the weight are never proposed. ``rs``: the state of
+    :func:`uniform`. Returns 0, or -1 if the total rate vanished (absorbing state).
     """
     cap = state[0]
     kmax = state[1]
+    kb = state[2]
     nmax = c.size - 1
+    M = e_tab.size - 1
     H = clock[0]
-    T = clock[1]
-    So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    T, Tl = clock[1], clock[10]
+    Ro, Ri, Roi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    po, pi, poi, pmu = clock[6], clock[7], clock[8], clock[9]
     code = 0
     for _ in range(hops):
         Z = c[0]
-        lam, w_empty, w_occ, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Z], pin_tab[Z],
-                                              pout_tab[Z], p_e, p_in, p_out, use_mu)
+        ob, ib = wt[uint64(kb), 0], wt[uint64(kb), 1]
+        lam, w_empty, a_in, Lp = _hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_tab[Z], pin_tab[Z],
+                                           pout_tab[Z], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
+        w_occ = a_in * Ri
+        wA = ob * Lp
+        wAB = wA + Ro * a_in * ib
+        wall = wAB + Ro * Lp
         while True:  # pair (departure class k, landing class l), rejecting i == j
-            k = _find(tree, cap, 0, uniform(rs) * tree[cap, 0])
-            if k > nmax or c[k] == 0:
-                continue
-            u = uniform(rs) * (w_empty + w_occ)
-            if u < w_empty:
-                l = 0
+            u = uniform(rs) * wall
+            if u < wA:
+                k = kb
             else:
-                l = _find(tree, cap, 1, (u - w_empty) / w_occ * tree[cap, 1])
-                if l > nmax or c[l] == 0:
+                k = _find(tree, cap, 0, uniform(rs) * tree[cap, 0])
+                if k > nmax or c[k] - (1 if k == kb else 0) <= 0:
                     continue
-            if l == k and uniform(rs) * c[k] < 1.0:
+            if wA <= u < wAB:
+                l = kb
+                break
+            x = uniform(rs) * (w_empty + w_occ)
+            if x < w_empty:
+                l = 0
+                break
+            l = _find(tree, cap, 1, (x - w_empty) / w_occ * tree[cap, 1])
+            if l > nmax or c[l] - (1 if l == kb else 0) <= 0:
+                continue
+            if u >= wAB and l == k and uniform(rs) * (c[k] - (1 if k == kb else 0)) < 1.0:
                 continue
             break
         H += 1.0
-        T += 1.0 / lam
+        T, Tl = _tick(T, Tl, 1.0 / lam)
         if l == k - 1:  # a k-box became a (k-1)-box and a (k-1)-box a k-box: c unchanged
             continue
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
-        # union of the two Fenwick update paths
+        # union of the two Fenwick update paths, but for the designated box
         kmax = max(kmax, l + 1)
-        So, Si, S_oi, S_mu = _recount(c, k, l, H, T, wt, acc, So, Si, S_oi, S_mu)
+        db, lb, kb2 = _designate(c, k, l, kb)
+        Ro, Ri, Roi, S_mu = _recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu)
+        kb = kb2
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
             tree[2 * cap, 0] = tree[cap, 0]
             tree[2 * cap, 1] = tree[cap, 1]
             cap *= 2
-        _move(tree, cap, k, -wt[k, 0], -wt[k, 1], k - 1, wt[k - 1, 0], wt[k - 1, 1])
-        if l >= 1:
-            _move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
-        else:
-            _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
+        if not db:
+            _move(tree, cap, k, -wt[k, 0], -wt[k, 1], k - 1, wt[k - 1, 0], wt[k - 1, 1])
+        if not lb:
+            if l >= 1:
+                _move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
+            else:
+                _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
+        if c[0] == M - 1:  # the designated box holds every particle
+            Ro = Ri = Roi = 0.0
+            continue
+        po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
+        if stale:
+            Ro, Ri, Roi, S_mu = _refresh(c, tree, cap, kmax, kb, wt)
+            po, pi, poi, pmu = Ro, Ri, Roi, S_mu
     state[0] = cap
-    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
+    _close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb)
     return code
 
 
@@ -371,7 +484,12 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
     departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
     otherwise): the particles are exchangeable, only the multiset of ``slot`` matters.
     ``ahead``: prefetch the next hop's first reads, for arrays out of the core's cache.
-    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
+    ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused), but
+    no box is designated (``state[2]`` = -1): the sums are over all boxes. With rates at most
+    linear, sum_i o_i sum_j w_j - sum_i o_i w_i keeps all but log2(N / 2) bits (one box
+    holding all but M - 1 particles, none empty), and no sum falls far below its peak for
+    long (So is N or, for m^beta, within M^(1 - beta) of its largest), so the kernel does
+    without the designated box's bookkeeping (0.7x measured).
     Returns 0, or -1 on an absorbing state.
     """
     M = n.size
@@ -380,14 +498,14 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
     inv = env[4:]  # 1/A_o, 1/B_o, 1/A_i, 1/B_i (0 for a zero weight)
     kmax = state[1]
     H = clock[0]
-    T = clock[1]
+    T, Tl = clock[1], clock[10]
     So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
     code = 0
     for _ in range(hops):
         Z = c[0]
         Zu = uint64(Z)
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Zu], pin_tab[Zu],
-                                          pout_tab[Zu], p_e, p_in, p_out, use_mu)
+        lam, w_empty, a_in, _ = _hop_rate(Z, So, Si, S_oi, S_mu, 0.0, 0.0, e_tab[Zu],
+                                          pin_tab[Zu], pout_tab[Zu], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
@@ -465,7 +583,7 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
                 if B_i > 0.0:
                     _prefetch(slot, max(min(int((x - A_i * occ) * inv[3]), N - 1), 0))
         H += 1.0
-        T += 1.0 / lam
+        T, Tl = _tick(T, Tl, 1.0 / lam)
         iu, ju = uint64(i), uint64(j)
         k = n[iu]
         m = n[ju]
@@ -488,8 +606,10 @@ def hop_chunk_slots(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, w
         if m == k - 1:
             continue
         kmax = max(kmax, m + 1)
-        So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
-    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
+        So, Si, S_oi, S_mu = _recount(c, k, m, False, False, H, T, Tl, wt, acc, So, Si, S_oi,
+                                      S_mu)
+    _close(clock, state, H, T, Tl, So, Si, S_oi, S_mu, clock[6], clock[7], clock[8], clock[9],
+           kmax, -1)
     return code
 
 
@@ -569,7 +689,9 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
     most pairs otherwise, are never proposed. It goes back at the next build of all the
-    tables (forced when it has lost half its particles) and at the end of the call.
+    tables (forced when it has lost half its particles) and at the end of the call. The big
+    box is the designated one of the sums (:func:`_recount`); without one, the designated
+    box is in the top class (:func:`_designate`), set there at every build.
     ``stats`` += (table builds, band updates, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
@@ -585,10 +707,12 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     U = owner.shape[1]
     todo = np.zeros(G + 1, dtype=np.int64)  # bands whose units are to be set
     kmax = state[1]
+    kb = state[2]
     big = -1
     H = clock[0]
-    T = clock[1]
-    So, Si, S_oi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    T, Tl = clock[1], clock[10]
+    Ro, Ri, Roi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    po, pi, poi, pmu = clock[6], clock[7], clock[8], clock[9]
     draws = 0
     with_big = 0
     code = 0
@@ -607,8 +731,15 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
             ntodo += 1
         while True:  # the tables: updated, or built (and updated) anew
             if build:
-                big = _set_big(n, start, seg, wt[:, 0], E[:, 0], So, big)
+                big = _set_big(n, start, seg, wt[:, 0], E[:, 0], wt[uint64(kb), 0] + Ro, big)
                 floor = n[big] // 2 if big >= 0 else 0
+                top = n[big] if big >= 0 else kmax
+                while c[top] == 0:
+                    top -= 1
+                if top != kb:  # the designated box: the big one, or one of the top class
+                    kb = top
+                    Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
+                    po, pi, poi, pmu = Ro, Ri, Roi, S_mu
                 stats[0] += 1
                 ntodo = 0
                 occ_o = occ_i = 0.0
@@ -670,20 +801,18 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
             break
         Z = start[1]
         Zu = uint64(Z)
-        lam, w_empty, _, a_in = _hop_rate(Z, So, Si, S_oi, S_mu, e_tab[Zu], pin_tab[Zu],
-                                          pout_tab[Zu], p_e, p_in, p_out, use_mu)
+        ob, ib = wt[uint64(kb), 0], wt[uint64(kb), 1]
+        lam, w_empty, a_in, Lp = _hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_tab[Zu], pin_tab[Zu],
+                                           pout_tab[Zu], p_e, p_in, p_out, use_mu)
         if not lam > 0.0:
             code = -1
             break
         w_env = a_in * env_i
         if big >= 0:  # pair weights: big -> other, other -> big, other -> other (+ i == j)
             with_big += 1
-            nb = n[big]  # the other boxes' weights, rounded by ~1e-16 So (<< W(1) <= them)
-            Lp = w_empty + a_in * (Si - wt[nb, 1])
-            Oo = So - wt[nb, 0] if Z < M - 1 else 0.0
-            wA = wt[nb, 0] * Lp
-            wAB = wA + Oo * a_in * wt[nb, 1]
-            wall = wAB + Oo * Lp
+            wA = ob * Lp
+            wAB = wA + Ro * a_in * ib
+            wall = wAB + Ro * Lp
         while True:  # the pair (i, j); with a big box, of one of three kinds
             t = 2
             if big >= 0:
@@ -723,7 +852,7 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
             if j != i:
                 break
         H += 1.0
-        T += 1.0 / lam
+        T, Tl = _tick(T, Tl, 1.0 / lam)
         iu, ju = uint64(i), uint64(j)
         k = n[iu]
         m = n[ju]
@@ -751,15 +880,37 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                 occ_o += E[bu, 0] - E[au, 0]
                 occ_i += E[bu, 1] - E[au, 1]
                 grow2 = b
-        if m == k - 1:
+        if m != k - 1:
+            kmax = max(kmax, m + 1)
+            if big >= 0:
+                db, lb = i == big, j == big
+                kb2 = k - 1 if db else (m + 1 if lb else kb)
+            else:
+                db, lb, kb2 = _designate(c, k, m, kb)
+            Ro, Ri, Roi, S_mu = _recount(c, k, m, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu)
+            kb = kb2
+        elif big >= 0 and (i == big or j == big):  # c unchanged, but the big box changed
+            # class with another: the others gain a k-box for a (k-1)-box, or the reverse
+            ku = uint64(k)
+            sg = 1.0 if i == big else -1.0
+            Ro += sg * (wt[ku, 0] - wt[ku - uint64(1), 0])
+            Ri += sg * (wt[ku, 1] - wt[ku - uint64(1), 1])
+            Roi += sg * (wt[ku, 2] - wt[ku - uint64(1), 2])
+            kb = k - 1 if i == big else k
+        else:
             continue
-        kmax = max(kmax, m + 1)
-        So, Si, S_oi, S_mu = _recount(c, k, m, H, T, wt, acc, So, Si, S_oi, S_mu)
+        if c[0] == M - 1:  # the designated box holds every particle
+            Ro = Ri = Roi = 0.0
+            continue
+        po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
+        if stale:
+            Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
+            po, pi, poi, pmu = Ro, Ri, Roi, S_mu
     if big >= 0:  # the big box back among the bands: the state is left plain
         _set_big(n, start, seg, wt[:, 0], E[:, 0], np.inf, big)
     stats[2] += draws
     stats[3] += with_big
-    _close(clock, state, H, T, So, Si, S_oi, S_mu, kmax)
+    _close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb)
     return code
 
 

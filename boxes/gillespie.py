@@ -315,9 +315,11 @@ class Hopper:
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
-        self.acc = np.zeros((N + 1, 2))  # per class, on the hop and the time clock (_kernels)
-        self.state = np.zeros(2, dtype=np.int64)
-        self.clock = np.zeros(6)
+        # per class (_kernels): on the hop clock, on the time clock, the time of its last change
+        self.acc = np.zeros((N + 1, 4))
+        self.state = np.zeros(3, dtype=np.int64)  # tree size, k_max, the designated box's class
+        # hops, time, the sums (_kernels._recount), their peaks, and time's rounding error
+        self.clock = np.zeros(11)
         self.wt = np.column_stack((sr.o, sr.iw, sr.o * sr.iw, sr.kb))  # (o, iw, o iw, kb)[k]
         self.touched = int(np.flatnonzero(c)[-1])  # classes above were never occupied
 
@@ -327,23 +329,26 @@ class Hopper:
         return int(self.state[1])
 
     def start(self):
-        """Open a block: O(k_max), only the classes and tree rows ever written are reset."""
+        """Open a block: O(k_max), only the classes and tree rows ever written are reset.
+        The sums are summed anew, a box of the top class designated (_kernels._recount)."""
         c = self.c
         kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
         cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
-        if self.sampler == "fenwick":
+        fenwick = self.sampler == "fenwick"
+        if fenwick:
             self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
-            _kernels.build_tree(c, self.wt, self.tree, cap)
-        elif self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
+        kb = -1 if self.sampler == "slots" else kmax  # (slots designates no box)
+        self.clock[2:6] = _kernels._refresh(c, self.tree, cap if fenwick else 0, kmax, kb, self.wt)
+        self.clock[6:10] = self.clock[2:6]
+        if self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
             # occupancy of the occupied boxes
             n0 = self.N / (self.M - c[0])
             for q, beta in ((0, self.beta_out), (2, self.beta_in)):
                 self.env[q: q + 2] = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
             w = self.env[:4]
             self.env[4:] = np.divide(1.0, w, out=np.zeros(4), where=w > 0)
-        self.state[:] = (cap, kmax)
-        self.clock[:2] = 0.0
-        self.clock[2:] = c[: kmax + 1] @ self.wt[: kmax + 1]
+        self.state[:] = (cap, kmax, kb)
+        self.clock[:2] = self.clock[10] = 0.0
         self.acc[: self.touched + 2] = 0.0
 
     def advance(self, hops: int):
@@ -373,9 +378,9 @@ class Hopper:
         """Close the block: ``(sum_h, sum_t, hops, time)``, the box counts of the classes
         0..k_max summed over hops and integrated over the mean time."""
         top = self.k_max + 1
-        H, T = self.clock[:2]
+        H, T, Tl = self.clock[0], self.clock[1], self.clock[10]
         c, acc = self.c[:top], self.acc[:top]
-        return acc[:, 0] + c * H, acc[:, 1] + c * T, H, T
+        return acc[:, 0] + c * H, acc[:, 1] + c * ((T - acc[:, 2]) + (Tl - acc[:, 3])), H, T + Tl
 
 
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,

@@ -1,4 +1,6 @@
 """Gillespie simulation against exact laws (stated seeds, sizes and p-thresholds)."""
+from fractions import Fraction
+
 import numpy as np
 import pytest
 from hypothesis import assume, given
@@ -30,7 +32,9 @@ MU_CUBED = boxes.RateModel("mu^3", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*m**2
     ("power", 1.95, 20, 3, 21, "fenwick"),
     ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None, 9, 3, 20, "bands"),
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
-     "bands"), (MU_HALF, None, 8, 4, 22, "fenwick"), (MU_CUBED, None, 9, 3, 23, "bands")])
+     "bands"), (MU_HALF, None, 8, 4, 22, "fenwick"), (MU_CUBED, None, 9, 3, 23, "bands"),
+    ("power", 12.0, 30, 3, 24, "bands"), ("power", 12.0, 30, 3, 25, "fenwick"),
+    ("power", 14.0, 20, 3, 26, "bands")])
 @pytest.mark.parametrize("average", ["hop", "time"])
 def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
@@ -38,7 +42,11 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     bands of two to four, where the drawn box is kept with its share; at power(1.95),
     N = 20, M = 3, a box holding most of the weight is out of the bands in ~98 % of the
     hops; the two models in mu give the kernels mu^p by pow and by products; Fenwick there
-    starts blocks with k_max > 16, so its tree of 32 rows has nodes above the last class)."""
+    starts blocks with k_max > 16, so its tree of 32 rows has nodes above the last class;
+    power(12) and power(14) hold ~(N - 2, 1, 1) for all but ~1e-3 of the time, holding times
+    span ~20 decades and the bins down to ~1e-30 of the time are visited in every chunk: the
+    sums over all boxes cancelled there, and the time integrals, kept as differences of T,
+    lost the bins below ~1e-13)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -80,18 +88,54 @@ def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
         boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
 
 
-def _run_hopper(rates, beta, N, M, seed, sampler):
-    """A Hopper after 4 blocks of 25 000 hops from uniform placement."""
+def _check_sums(run):
+    """The kernel's running sums against the state: the sums of o, iw and o iw over every box
+    but one of the designated class (occupied; the top class but for bands, whose designated
+    box may be the one it took out of the tables; slots designates none) and of the mu
+    weights over all, to rtol
+    1e-12, exactly 0 where the designated box holds every particle; Fenwick's tree totals
+    are the first two."""
+    c, kb, wt = run.c, int(run.state[2]), run.wt
+    top = int(np.flatnonzero(c)[-1])
+    rest = c.astype(float)
+    if run.sampler == "slots":  # (no box designated: sums over all)
+        assert kb == -1
+    else:
+        assert c[kb] >= 1 and (kb == top or run.sampler == "bands")
+        rest[kb] -= 1
+    want = np.r_[rest @ wt[:, :3], c @ wt[:, 3]]
+    got = run.clock[2:6]
+    assert np.allclose(got, want, rtol=1e-12, atol=0), (got, want)
+    assert np.array_equal(got[:3] == 0, want[:3] == 0)
+    if run.sampler == "fenwick":
+        assert np.allclose(run.tree[int(run.state[0])], want[:2], rtol=1e-12, atol=1e-300)
+
+
+def _run_hopper(rates, beta, N, M, seed, sampler, blocks=4):
+    """A Hopper after ``blocks`` blocks of 25 000 hops from uniform placement, its sums
+    checked after each (:func:`_check_sums`)."""
     rng = np.random.default_rng(seed)
     run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
                            rng, sampler)
-    for _ in range(4):
+    for _ in range(blocks):
         run.start()
         run.advance(25_000)
-    assert np.array_equal(run.c, np.bincount(run.n, minlength=N + 1))
+        _check_sums(run)
+    if sampler != "fenwick":  # (Fenwick keeps only c)
+        assert np.array_equal(run.c, np.bincount(run.n, minlength=N + 1))
     if sampler == "slots":
         assert np.array_equal(run.pos[run.perm], np.arange(M))
     return run
+
+
+@pytest.mark.parametrize("sampler", ["fenwick", "bands"])
+def test_sums_stay_exact_in_a_condensate(sampler):
+    """power(6), N = 2000, M = 10, seed 3: within 10^6 hops one box takes most particles and
+    no box is left empty, where the sums over all boxes, sum_i o_i sum_j w_j - sum_i o_i w_i,
+    cancelled (the total rate came out 0: 'absorbing state'). The sums over all boxes but the
+    designated one stay exact (:func:`_check_sums`, after each of 40 blocks)."""
+    run = _run_hopper("power", 6.0, 2000, 10, 3, sampler, blocks=40)
+    assert run.c[0] == 0 and np.flatnonzero(run.c)[-1] > 500
 
 
 @pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), (CONST_OUT_LINEAR_IN, None)])
@@ -130,6 +174,11 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     assert run.bstart[-1] == M
     assert run.stats[0] > 4 and run.stats[1] > run.stats[0] and run.stats[2] >= 10 ** 5
     if rates != "power":  # (at power(1.5) a box may hold most of the weight: out of the tables)
+        for _ in range(20):  # a box holds more than half the weight in a few per cent of the hops
+            if _no_big_box(run):
+                break
+            run.start()
+            run.advance(1000)
         assert _no_big_box(run)
         _check_unit_tables(run)  # as updated band by band since the last build
 
@@ -170,6 +219,33 @@ def test_fenwick_tree_holds_every_prefix_sum(c, extra, seed):
             got += tree[i]
             i -= i & -i
         assert np.allclose(got, w[: K + 1].sum(axis=0), rtol=1e-12, atol=1e-12)
+
+
+@njit
+def _total_rate(Z, sums, ob, ib, e, pin):
+    return _kernels._hop_rate(Z, sums[0], sums[1], sums[2], 1.0, ob, ib, e, pin, 1.0, 0, 0, 0,
+                              False)[0]
+
+
+@given(beta=st.integers(1, 16), big=st.integers(1, 10 ** 4),
+       others=st.lists(st.integers(0, 6), min_size=1, max_size=12))
+def test_total_rate_to_round_off(beta, big, others):
+    """Lambda = sum_{i != j} o_i w_j for o(m) = iw(m) = m^beta, w_j = a_in iw(n_j) for an
+    occupied box j (a_in = 1 - P0), 1/M for an empty one, from the kernels' sums over all
+    boxes but the fullest, against the same sum of the same doubles in rationals: rtol 1e-13
+    (a few roundings). The sums over all boxes lost every digit from ~big^beta > 2^53 times
+    the others' weight."""
+    n = np.array([max(big, *others)] + others)
+    M, Z = n.size, int(np.sum(n == 0))
+    w = np.arange(n.max() + 1, dtype=float) ** beta
+    w[0] = 0.0
+    e, pin = 1.0 / M, 1.0 - Z / M
+    rest = n[1:]
+    sums = np.array([w[rest].sum(), w[rest].sum(), (w[rest] * w[rest]).sum()])
+    got = _total_rate(Z, sums, w[n[0]], w[n[0]], e, pin)
+    land = [Fraction(e) if k == 0 else Fraction(pin) * Fraction(w[k]) for k in n]
+    exact = sum(Fraction(w[n[i]]) * land[j] for i in range(M) for j in range(M) if i != j)
+    assert abs(Fraction(got) - exact) <= Fraction(1, 10 ** 13) * exact
 
 
 @given(beta=st.floats(0.0, 1.0), n0=st.floats(1.0, 1e6), m=st.integers(1, 10 ** 7))
