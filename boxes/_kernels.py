@@ -275,14 +275,31 @@ def _recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu):
 
 
 @njit(cache=True, inline="always")
-def _designate(c, k, l, kb):
-    """``(db, lb, kb)`` for a hop from class k to class l, the designated box a box of class
-    ``kb`` (boxes of a class are exchangeable, so which one is a label): a departure from kb
-    is the designated box's only when it is the class's last box, a landing on kb always
-    is. Started in the top class, the designated box stays in it."""
-    db = k == kb and c[uint64(k)] == 1
-    lb = l == kb
-    return db, lb, (k - 1 if db else (l + 1 if lb else kb))
+def _designate(c, k, l, kb, down):
+    """``(db, lb, kb, kx, redo)`` for a hop from class k to class l (c before it), the
+    designated box a box of class ``kb`` (boxes of a class are exchangeable, so which one is
+    a label), kept where iw is largest. For iw increasing in m (``down`` False) it is in the
+    top class: a departure from kb is the designated box's only when it is the class's last
+    box, a landing on kb always is. For iw decreasing it is in the lowest occupied class: a
+    departure from kb is its own but from class 1, there only when it is the last box (it
+    empties: ``redo``, the class and the sums to be found anew), a landing on kb is its own
+    when it is the class's last box, and a box landing in an empty one below kb becomes the
+    designated one, the old one joining the others from class ``kx`` (else 0). ``down`` is
+    None for the first rule (compiled out: its checks cost bands 2-4 %)."""
+    if down is None:
+        db = k == kb and c[uint64(k)] == 1
+        lb = l == kb
+        return db, lb, (k - 1 if db else (l + 1 if lb else kb)), 0, False
+    db = k == kb and (k >= 2 or c[1] == 1)
+    kb1 = k - 1 if db else kb
+    if kb1 == 0:
+        return True, False, 0, 0, True
+    left = c[uint64(kb1)] - (1 if kb1 == k else 0) + (1 if kb1 == k - 1 else 0)
+    if l == kb1 and left == 1:
+        return db, True, l + 1, 0, False
+    if l == 0 and kb1 >= 2:
+        return db, True, 1, kb1, False
+    return db, False, kb1, 0, False
 
 
 @njit(cache=True, inline="always")
@@ -365,13 +382,13 @@ def _refresh(c, tree, cap, kmax, kb, wt):
 
 
 @njit(cache=True)
-def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu,
+def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu, down,
               hops, rs, acc, clock):
     """Advance ``hops`` hops in place.
 
     ``state`` = [cap, k_max, kb] (int64): tree size (a power of two, grown as classes
     appear), largest class seen and the designated box's class (:func:`_designate`: the
-    top class). The tree holds the boxes but the designated one; ``wt[k]`` = (o, iw, o iw,
+    top class, or the lowest occupied one where iw decreases, ``down``). The tree holds the boxes but the designated one; ``wt[k]`` = (o, iw, o iw,
     kb)[k]. ``clock`` = [hops, time, Ro, Ri, Roi, S_mu, the peaks of those four, time's
     rounding error Tl] (float64): the sums of ``wt``'s columns over the same boxes (S_mu
     over all; :func:`_recount`), summed anew with the tree when one falls far below its
@@ -430,7 +447,7 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
         # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
         # union of the two Fenwick update paths, but for the designated box
         kmax = max(kmax, l + 1)
-        db, lb, kb2 = _designate(c, k, l, kb)
+        db, lb, kb2, kx, redo = _designate(c, k, l, kb, down)
         Ro, Ri, Roi, S_mu = _recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu)
         kb = kb2
         while kmax > cap:  # grow the tree: nodes above the old cap are still zero
@@ -444,6 +461,16 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
                 _move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
             else:
                 _move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
+        if kx > 0:  # the designated box before joins the others
+            Ro, Ri, Roi = Ro + wt[kx, 0], Ri + wt[kx, 1], Roi + wt[kx, 2]
+            _move(tree, cap, kx, wt[kx, 0], wt[kx, 1], 0, 0.0, 0.0)
+        if redo:  # it emptied: the lowest occupied class, the sums and the tree anew
+            kb = 1
+            while c[kb] == 0:
+                kb += 1
+            Ro, Ri, Roi, S_mu = _refresh(c, tree, cap, kmax, kb, wt)
+            po, pi, poi, pmu = Ro, Ri, Roi, S_mu
+            continue
         if c[0] == M - 1:  # the designated box holds every particle
             Ro = Ri = Roi = 0.0
             continue
@@ -633,7 +660,8 @@ def _seg_move(n, start, p, s, up):
 @njit(cache=True)
 def _set_big(n, start, seg, o, Etop, So, big):
     """Put the box at place ``big`` (or none, -1) back among the bands, then take out the
-    fullest box if it holds more than half the departure weight ``So`` (o its weights,
+    heavier of the fullest box and the emptiest occupied one (the heaviest box where o is
+    monotone in m) if it holds more than half the departure weight ``So`` (o its weights,
     ``Etop`` their largest per band): it is kept at ``n[M - 1]``, outside every band.
     Returns M - 1 if a box was taken out, else -1."""
     G = start.size - 2
@@ -641,16 +669,22 @@ def _set_big(n, start, seg, o, Etop, So, big):
         start[G + 1] += 1
         for s in range(G, seg[n[big]], -1):
             big = _seg_move(n, start, big, s, False)
-    t = G
-    while t > 1 and start[t + 1] == start[t]:
-        t -= 1
-    if not Etop[t] > 0.5 * So:  # no box of the top band can hold half the weight
-        return -1
-    h = start[t]
-    for p in range(start[t], start[t + 1]):
-        if n[p] > n[h]:
-            h = p
-    if n[h] < 8 or not o[n[h]] > 0.5 * So:
+    hi = G
+    while hi > 1 and start[hi + 1] == start[hi]:  # the top occupied band
+        hi -= 1
+    lo = 1
+    while lo < hi and start[lo + 1] == start[lo]:  # the lowest one
+        lo += 1
+    h, t = -1, 0
+    for band, top in ((hi, True), (lo, False)):
+        if Etop[band] > 0.5 * So:  # a box of the band may hold half the weight
+            q = start[band]
+            for p in range(start[band], start[band + 1]):
+                if (n[p] > n[q]) if top else (n[p] < n[q]):
+                    q = p
+            if o[n[q]] > 0.5 * So:
+                h, t = q, band
+    if h < 0:
         return -1
     for s in range(t, G + 1):  # up to the top band, then past its end
         h = _seg_move(n, start, h, s, True)
@@ -659,8 +693,8 @@ def _set_big(n, start, seg, o, Etop, So, big):
 
 @njit(cache=True)
 def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_tab,
-                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state,
-                    stats):
+                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, down, hops, rs, acc, clock,
+                    state, stats):
     """Advance ``hops`` hops in place, O(1) expected per hop, for any separable rates
     (convex ones included): composition-rejection over occupancy bands.
 
@@ -683,15 +717,16 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     (O(units), appended); every table is built anew (units of weight (occupied weight) /
     (U / 2), U = owner's size, so half are used) when the units run out, the occupied
     weight falls below ``theta`` of a table's, a band gains a box in a table built with no
-    weight, or the big box falls below its floor.
+    weight, or the big box falls below half its weight (or empties).
 
     A box holding more than half the departure weight (a condensate) is kept out of the
     bands (:func:`_set_big`): the pair is drawn as big -> other, other -> big or other ->
     other by their weights (the last redrawn when i == j), so the self-pairs of the big box,
     most pairs otherwise, are never proposed. It goes back at the next build of all the
-    tables (forced when it has lost half its particles) and at the end of the call. The big
-    box is the designated one of the sums (:func:`_recount`); without one, the designated
-    box is in the top class (:func:`_designate`), set there at every build.
+    tables (forced when it has lost half its weight, or is left empty) and at the end of
+    the call. The big box is the designated one of the sums (:func:`_recount`); without
+    one, the designated box is in the top class or, where iw decreases (``down``), the
+    lowest occupied one (:func:`_designate`), set there at every build.
     ``stats`` += (table builds, band updates, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in :func:`hop_chunk` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
@@ -718,7 +753,7 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
     code = 0
     env_o = env_i = occ_o = occ_i = ri = 0.0
     nu_o = nu_i = uint64(1)
-    floor = 0
+    wfloor = 0.0  # half the big box's departure weight when it was taken out
     build = True
     grow = grow2 = 0  # the bands a hop's two boxes entered
     for h in range(hops + 1):
@@ -732,10 +767,18 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
         while True:  # the tables: updated, or built (and updated) anew
             if build:
                 big = _set_big(n, start, seg, wt[:, 0], E[:, 0], wt[uint64(kb), 0] + Ro, big)
-                floor = n[big] // 2 if big >= 0 else 0
-                top = n[big] if big >= 0 else kmax
-                while c[top] == 0:
-                    top -= 1
+                # (o[0] = 0: never left empty, out of the bands it could not be drawn as one)
+                wfloor = 0.5 * wt[n[big], 0] if big >= 0 else 0.0
+                if big >= 0:
+                    top = n[big]
+                elif down is not None:
+                    top = 1
+                    while c[top] == 0:
+                        top += 1
+                else:
+                    top = kmax
+                    while c[top] == 0:
+                        top -= 1
                 if top != kb:  # the designated box: the big one, or one of the top class
                     kb = top
                     Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
@@ -869,7 +912,7 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                 occ_o += E[bu, 0] - E[au, 0]
                 occ_i += E[bu, 1] - E[au, 1]
                 grow = b
-        elif k - 1 < floor:
+        elif wt[k - 1, 0] < wfloor:
             build = True
         if j != big:
             m_u = uint64(m)
@@ -880,15 +923,27 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                 occ_o += E[bu, 0] - E[au, 0]
                 occ_i += E[bu, 1] - E[au, 1]
                 grow2 = b
+        elif wt[m + 1, 0] < wfloor:  # (where o decreases in m)
+            build = True
         if m != k - 1:
             kmax = max(kmax, m + 1)
+            kx, redo = 0, False
             if big >= 0:
                 db, lb = i == big, j == big
                 kb2 = k - 1 if db else (m + 1 if lb else kb)
             else:
-                db, lb, kb2 = _designate(c, k, m, kb)
+                db, lb, kb2, kx, redo = _designate(c, k, m, kb, down)
             Ro, Ri, Roi, S_mu = _recount(c, k, m, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu)
             kb = kb2
+            if kx > 0:  # the designated box before joins the others
+                Ro, Ri, Roi = Ro + wt[kx, 0], Ri + wt[kx, 1], Roi + wt[kx, 2]
+            if redo:  # it emptied: the lowest occupied class and the sums anew
+                kb = 1
+                while c[kb] == 0:
+                    kb += 1
+                Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
+                po, pi, poi, pmu = Ro, Ri, Roi, S_mu
+                continue
         elif big >= 0 and (i == big or j == big):  # c unchanged, but the big box changed
             # class with another: the others gain a k-box for a (k-1)-box, or the reverse
             ku = uint64(k)

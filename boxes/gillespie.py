@@ -321,6 +321,11 @@ class Hopper:
         # hops, time, the sums (_kernels._recount), their peaks, and time's rounding error
         self.clock = np.zeros(11)
         self.wt = np.column_stack((sr.o, sr.iw, sr.o * sr.iw, sr.kb))  # (o, iw, o iw, kb)[k]
+        # the designated box of the sums (_kernels._designate) where iw is largest: in the
+        # lowest occupied class where iw decreases in m (1 <= m < N), else in the top class
+        # (None else: the kernels compile the other rule out)
+        step = np.diff(sr.iw[1:N])
+        self.down = True if step.size and np.all(step <= 0) and np.any(step < 0) else None
         self.touched = int(np.flatnonzero(c)[-1])  # classes above were never occupied
 
     @property
@@ -337,7 +342,10 @@ class Hopper:
         fenwick = self.sampler == "fenwick"
         if fenwick:
             self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
-        kb = -1 if self.sampler == "slots" else kmax  # (slots designates no box)
+        if self.sampler == "slots":  # (slots designates no box)
+            kb = -1
+        else:  # the top class, or the lowest occupied one where iw decreases
+            kb = int(np.flatnonzero(c[1:])[0]) + 1 if self.down else kmax
         self.clock[2:6] = _kernels._refresh(c, self.tree, cap if fenwick else 0, kmax, kb, self.wt)
         self.clock[6:10] = self.clock[2:6]
         if self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
@@ -363,12 +371,12 @@ class Hopper:
             code = _kernels.hop_chunk_bands(
                 self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
                 self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
-                sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, self.rs, self.acc,
-                self.clock, self.state, self.stats)
+                sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down, hops, self.rs,
+                self.acc, self.clock, self.state, self.stats)
         else:
             code = _kernels.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
-                                      sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops,
-                                      self.rs, self.acc, self.clock)
+                                      sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down,
+                                      hops, self.rs, self.acc, self.clock)
         self.touched = max(self.touched, self.k_max)
         if code < 0:
             raise RateError(f"rates {self.model.name!r}: the total hop rate vanished (absorbing "

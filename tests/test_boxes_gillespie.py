@@ -17,6 +17,9 @@ MU_HALF = boxes.RateModel("mu^1/2", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*sqr
                           "sqrt(mu*m)", mu_beta=0.5)
 MU_CUBED = boxes.RateModel("mu^3", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*m**2, True))", "mu**3*m",
                            mu_beta=2.0)
+# rates decreasing in m: the box holding the weight is the emptiest occupied one
+DECREASING = boxes.RateModel("m^-8", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)/Max(m, 1)**8, True))",
+                             "1/Max(m, 1)**8", mu_beta=-8.0)
 
 
 @pytest.mark.parametrize("rates, beta, N, M, seed, sampler", [
@@ -34,7 +37,8 @@ MU_CUBED = boxes.RateModel("mu^3", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)*m**2
     ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "m**2/N"}, None, 7, 3, 14,
      "bands"), (MU_HALF, None, 8, 4, 22, "fenwick"), (MU_CUBED, None, 9, 3, 23, "bands"),
     ("power", 12.0, 30, 3, 24, "bands"), ("power", 12.0, 30, 3, 25, "fenwick"),
-    ("power", 14.0, 20, 3, 26, "bands")])
+    ("power", 14.0, 20, 3, 26, "bands"), ("power", 16.0, 12, 4, 27, "bands"),
+    (DECREASING, None, 20, 2, 28, "fenwick"), (DECREASING, None, 20, 2, 28, "bands")])
 @pytest.mark.parametrize("average", ["hop", "time"])
 def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, average):
     """400 000 hops, 64 chunks; every visited bin within the t_15 quantile at p = 0.001
@@ -46,7 +50,10 @@ def test_matches_the_enumerated_finite_law(rates, beta, N, M, seed, sampler, ave
     power(12) and power(14) hold ~(N - 2, 1, 1) for all but ~1e-3 of the time, holding times
     span ~20 decades and the bins down to ~1e-30 of the time are visited in every chunk: the
     sums over all boxes cancelled there, and the time integrals, kept as differences of T,
-    lost the bins below ~1e-13)."""
+    lost the bins below ~1e-13; at power(16), N = 12, M = 4 the box holding the weight has
+    7 or 9 particles, which bands once left in the tables, below 8; for m^-8 at N = 20,
+    M = 2 it is the box holding one, and a designated box in the top class, the lightest,
+    left its self-pairs ~10^10 times likelier than any other pair)."""
     sim = boxes.simulate(rates, N, M, 400_000, beta=beta, rng=seed, sampler=sampler)
     law = boxes.finite_law(rates, N, M, average, beta=beta)
     a = gillespie.agreement(sim, law.P, average)
@@ -100,15 +107,18 @@ def _check_sums(run):
     rest = c.astype(float)
     if run.sampler == "slots":  # (no box designated: sums over all)
         assert kb == -1
-    else:
-        assert c[kb] >= 1 and (kb == top or run.sampler == "bands")
+    else:  # the top class, or the lowest occupied one where iw decreases
+        end = int(np.flatnonzero(c[1:])[0]) + 1 if run.down else top
+        assert c[kb] >= 1 and (kb == end or run.sampler == "bands")
         rest[kb] -= 1
     want = np.r_[rest @ wt[:, :3], c @ wt[:, 3]]
     got = run.clock[2:6]
     assert np.allclose(got, want, rtol=1e-12, atol=0), (got, want)
     assert np.array_equal(got[:3] == 0, want[:3] == 0)
-    if run.sampler == "fenwick":
-        assert np.allclose(run.tree[int(run.state[0])], want[:2], rtol=1e-12, atol=1e-300)
+    if run.sampler == "fenwick":  # (to 1e-12 of the sums' peaks: where the designated box
+        # holds every particle the sums are set to 0, the tree keeps its round-off)
+        tree = run.tree[int(run.state[0])]
+        assert np.all(np.abs(tree - want[:2]) <= 1e-12 * (want[:2] + run.clock[6:8])), (tree, want)
 
 
 def _run_hopper(rates, beta, N, M, seed, sampler, blocks=4):
@@ -133,9 +143,12 @@ def test_sums_stay_exact_in_a_condensate(sampler):
     """power(6), N = 2000, M = 10, seed 3: within 10^6 hops one box takes most particles and
     no box is left empty, where the sums over all boxes, sum_i o_i sum_j w_j - sum_i o_i w_i,
     cancelled (the total rate came out 0: 'absorbing state'). The sums over all boxes but the
-    designated one stay exact (:func:`_check_sums`, after each of 40 blocks)."""
+    designated one stay exact (:func:`_check_sums`, after each of 40 blocks); likewise for
+    m^-8 at N = 200, M = 5 (seed 4, 10 blocks), whose designated box is the emptiest."""
     run = _run_hopper("power", 6.0, 2000, 10, 3, sampler, blocks=40)
     assert run.c[0] == 0 and np.flatnonzero(run.c)[-1] > 500
+    run = _run_hopper(DECREASING, None, 200, 5, 4, sampler, blocks=10)
+    assert run.down is True
 
 
 @pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), (CONST_OUT_LINEAR_IN, None)])
@@ -341,7 +354,7 @@ def _check_unit_tables(run):
 def _no_big_box(run):
     """No box holds more than half the departure weight (else it is out of the tables)."""
     o = run.sr.o[run.n]
-    return run.n.max() < 8 or not o.max() > 0.5 * o.sum()
+    return not o.max() > 0.5 * o.sum()
 
 
 @given(N=st.integers(1, 400), M=st.integers(1, 40), seed=st.integers(0, 2 ** 32 - 1),
