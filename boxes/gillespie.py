@@ -196,8 +196,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
     (O(log k_max)) for any separable rates. ``"auto"`` takes, by the samplers measured side
     by side on a Skylake-SP Xeon and, for two thresholds, on a Sapphire Rapids-class one
-    (benchmarks/boxes.md; there it is the fastest at 62 of 65 points, within 26 % at the
-    rest), for rates slots can take: at light
+    (benchmarks/boxes.md; there it was the fastest at 62 of 65 points, within 26 % at the
+    rest, at f03904b), for rates slots can take: at light
     filling (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands,
     Fenwick if the rates do not depend on m (unbiased: a tree of ~20 classes);
     at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
