@@ -342,6 +342,23 @@ def _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu):
     return po, pi, poi, pmu, stale
 
 
+@njit(cache=True, inline="always")
+def _upkeep(c, M, kb, redo, Ro, Ri, Roi, S_mu, po, pi, poi, pmu):
+    """The sums after a hop: ``(kb, Ro, Ri, Roi, po, pi, poi, pmu, anew)``. Where the
+    designated box emptied (``redo``, :func:`_designate`) it is one of the lowest occupied
+    class and the sums are to be summed anew (``anew``), as where one is stale
+    (:func:`_stale`); where it holds every particle they are 0."""
+    if redo:
+        kb = 1
+        while c[kb] == 0:
+            kb += 1
+        return kb, Ro, Ri, Roi, po, pi, poi, pmu, True
+    if c[0] == M - 1:
+        return kb, 0.0, 0.0, 0.0, po, pi, poi, pmu, False
+    po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
+    return kb, Ro, Ri, Roi, po, pi, poi, pmu, stale
+
+
 @njit(cache=True)
 def _rest_sums(c, top, kb, wt):
     """``(Ro, Ri, Roi, S_mu)`` summed anew from the classes 0..top, a box of class kb (the
@@ -464,18 +481,9 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
         if kx > 0:  # the designated box before joins the others
             Ro, Ri, Roi = Ro + wt[kx, 0], Ri + wt[kx, 1], Roi + wt[kx, 2]
             _move(tree, cap, kx, wt[kx, 0], wt[kx, 1], 0, 0.0, 0.0)
-        if redo:  # it emptied: the lowest occupied class, the sums and the tree anew
-            kb = 1
-            while c[kb] == 0:
-                kb += 1
-            Ro, Ri, Roi, S_mu = _refresh(c, tree, cap, kmax, kb, wt)
-            po, pi, poi, pmu = Ro, Ri, Roi, S_mu
-            continue
-        if c[0] == M - 1:  # the designated box holds every particle
-            Ro = Ri = Roi = 0.0
-            continue
-        po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
-        if stale:
+        kb, Ro, Ri, Roi, po, pi, poi, pmu, anew = _upkeep(c, M, kb, redo, Ro, Ri, Roi, S_mu,
+                                                          po, pi, poi, pmu)
+        if anew:  # the sums and the tree
             Ro, Ri, Roi, S_mu = _refresh(c, tree, cap, kmax, kb, wt)
             po, pi, poi, pmu = Ro, Ri, Roi, S_mu
     state[0] = cap
@@ -925,9 +933,10 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                 grow2 = b
         elif wt[m + 1, 0] < wfloor:  # (where o decreases in m)
             build = True
+        redo = False
         if m != k - 1:
             kmax = max(kmax, m + 1)
-            kx, redo = 0, False
+            kx = 0
             if big >= 0:
                 db, lb = i == big, j == big
                 kb2 = k - 1 if db else (m + 1 if lb else kb)
@@ -937,13 +946,6 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
             kb = kb2
             if kx > 0:  # the designated box before joins the others
                 Ro, Ri, Roi = Ro + wt[kx, 0], Ri + wt[kx, 1], Roi + wt[kx, 2]
-            if redo:  # it emptied: the lowest occupied class and the sums anew
-                kb = 1
-                while c[kb] == 0:
-                    kb += 1
-                Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
-                po, pi, poi, pmu = Ro, Ri, Roi, S_mu
-                continue
         elif big >= 0 and (i == big or j == big):  # c unchanged, but the big box changed
             # class with another: the others gain a k-box for a (k-1)-box, or the reverse
             ku = uint64(k)
@@ -954,11 +956,9 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
             kb = k - 1 if i == big else k
         else:
             continue
-        if c[0] == M - 1:  # the designated box holds every particle
-            Ro = Ri = Roi = 0.0
-            continue
-        po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
-        if stale:
+        kb, Ro, Ri, Roi, po, pi, poi, pmu, anew = _upkeep(c, M, kb, redo, Ro, Ri, Roi, S_mu,
+                                                          po, pi, poi, pmu)
+        if anew:
             Ro, Ri, Roi, S_mu = _rest_sums(c, kmax, kb, wt)
             po, pi, poi, pmu = Ro, Ri, Roi, S_mu
     if big >= 0:  # the big box back among the bands: the state is left plain
