@@ -335,7 +335,8 @@ class Hopper:
 
     def start(self):
         """Open a block: O(k_max), only the classes and tree rows ever written are reset.
-        The sums are summed anew, a box of the top class designated (_kernels._recount)."""
+        The sums are summed anew, a box of the top class designated (of the lowest occupied
+        one where iw decreases; none for slots: _kernels._designate)."""
         c = self.c
         kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
         cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
