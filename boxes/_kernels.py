@@ -313,9 +313,10 @@ def _hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_Z, pin_Z, pout_Z, p_e, p_in, p_out
     then 0) nothing is raised: the products cost 10-25 % of an unbiased or biased hop.
 
     Lambda / a_out = sum_{i != j} o_i w_j = ob Lp + Ro (w_empty + a_in ib) + a_in (Ro Ri - Roi).
-    Every term is >= 0, and where ib is the largest iw (the designated box in the top class,
-    rates increasing in m), Roi <= ib Ro: the last two terms are >= a_in Ro Ri, so the
-    rounding of Ro Ri - Roi is a round-off of Lambda. (The same sum over all boxes,
+    Every term is >= 0, and where ib is the largest iw (the designated box in the top class
+    for iw increasing in m, in the lowest occupied one for iw decreasing), Roi <= ib Ro:
+    the last two terms are >= a_in Ro Ri, so the rounding of Ro Ri - Roi is a round-off of
+    Lambda. (The same sum over all boxes,
     So (w_empty + a_in Si) - a_in S_oi, cancels when one box holds nearly all the weight.)"""
     a_in, a_out, w_empty = pin_Z, pout_Z, e_Z * Z
     if use_mu:  # (else the exponents are 0)
@@ -343,16 +344,22 @@ def _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu):
 
 
 @njit(cache=True, inline="always")
+def _lowest(c):
+    """The lowest occupied class (k >= 1) of the counts ``c``."""
+    k = 1
+    while c[k] == 0:
+        k += 1
+    return k
+
+
+@njit(cache=True, inline="always")
 def _upkeep(c, M, kb, redo, Ro, Ri, Roi, S_mu, po, pi, poi, pmu):
     """The sums after a hop: ``(kb, Ro, Ri, Roi, po, pi, poi, pmu, anew)``. Where the
     designated box emptied (``redo``, :func:`_designate`) it is one of the lowest occupied
     class and the sums are to be summed anew (``anew``), as where one is stale
     (:func:`_stale`); where it holds every particle they are 0."""
     if redo:
-        kb = 1
-        while c[kb] == 0:
-            kb += 1
-        return kb, Ro, Ri, Roi, po, pi, poi, pmu, True
+        return _lowest(c), Ro, Ri, Roi, po, pi, poi, pmu, True
     if c[0] == M - 1:
         return kb, 0.0, 0.0, 0.0, po, pi, poi, pmu, False
     po, pi, poi, pmu, stale = _stale(Ro, Ri, Roi, S_mu, po, pi, poi, pmu)
@@ -405,13 +412,14 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
 
     ``state`` = [cap, k_max, kb] (int64): tree size (a power of two, grown as classes
     appear), largest class seen and the designated box's class (:func:`_designate`: the
-    top class, or the lowest occupied one where iw decreases, ``down``). The tree holds the boxes but the designated one; ``wt[k]`` = (o, iw, o iw,
-    kb)[k]. ``clock`` = [hops, time, Ro, Ri, Roi, S_mu, the peaks of those four, time's
-    rounding error Tl] (float64): the sums of ``wt``'s columns over the same boxes (S_mu
-    over all; :func:`_recount`), summed anew with the tree when one falls far below its
-    peak (:func:`_stale`); ``acc`` (per class) as in the module docstring. A pair is drawn as designated -> other, other -> designated or
-    other -> other by their weights (the last redrawn when i == j): the self-pairs of a
-    box holding most of the weight are never proposed. ``rs``: the state of
+    top class, or the lowest occupied one where iw decreases, ``down``). The tree holds
+    the boxes but the designated one; ``wt[k]`` = (o, iw, o iw, kb)[k]. ``clock`` = [hops,
+    time, Ro, Ri, Roi, S_mu, the peaks of those four, time's rounding error Tl] (float64):
+    the sums of ``wt``'s columns over the same boxes (S_mu over all; :func:`_recount`),
+    summed anew with the tree when one falls far below its peak (:func:`_stale`); ``acc``
+    (per class) as in the module docstring. A pair is drawn as designated -> other,
+    other -> designated or other -> other by their weights (the last redrawn when i == j):
+    the self-pairs of a box holding most of the weight are never proposed. ``rs``: the state of
     :func:`uniform`. Returns 0, or -1 if the total rate vanished (absorbing state).
     """
     cap = state[0]
@@ -780,9 +788,7 @@ def hop_chunk_bands(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, w
                 if big >= 0:
                     top = n[big]
                 elif down is not None:
-                    top = 1
-                    while c[top] == 0:
-                        top += 1
+                    top = _lowest(c)
                 else:
                     top = kmax
                     while c[top] == 0:
