@@ -123,16 +123,20 @@ class StationaryPdf:
         Largest |(fixed-point map of Phi) - Phi| at the nodes after the last Newton step.
     iterations : int
         Newton steps taken (all X_max tried).
+    condition : float
+        Condition number of the Newton Jacobian at the solution: the round-off of the
+        fixed-point equation reaches Phi amplified by it, so Phi is good to about
+        ``condition * 2.2e-16`` (and f to ``k_max / pi`` times that).
     """
 
-    def __init__(self, d, tau, tau_c, r, T_F, coef, k_max, residual, iterations):
+    def __init__(self, d, tau, tau_c, r, T_F, coef, k_max, residual, iterations, condition):
         self.d, self.tau, self.tau_c, self.r, self.T_F = d, tau, tau_c, r, T_F
         self.gamma, self.alpha = 2.0 * tau / tau_c, 0.5 * (1.0 + r)
         phi = taylor_coefficients(d, self.gamma, self.alpha, T_F, 2)
         self.T = -2.0 * phi[1]
         self.a2 = 2.0 * phi[2] / phi[1] ** 2 - 1.0
         self.coef, self.k_max = coef, k_max
-        self.residual, self.iterations = residual, iterations
+        self.residual, self.iterations, self.condition = residual, iterations, condition
 
     def phi(self, k):
         """Characteristic function Phi(|k|) (0 beyond ``k_max``)."""
@@ -202,7 +206,7 @@ def _basis_sums(y, w, n):
 
 def _solve(d, gamma, alpha, T_F, X_max, n_x, n_s, n_u, c0):
     """Newton's method for the Chebyshev coefficients of Phi on [0, X_max], from c0.
-    Returns (coef, residual, steps)."""
+    Returns (coef, residual, steps, condition number of the Jacobian at coef)."""
     s, ws, u, wu = _quadrature(d, gamma, n_s, n_u)
     y_nodes = np.cos(math.pi * (np.arange(n_x) + 0.5) / n_x)
     X = 0.5 * (y_nodes + 1.0) * X_max
@@ -232,7 +236,9 @@ def _solve(d, gamma, alpha, T_F, X_max, n_x, n_s, n_u, c0):
     if res > 1e-13:
         raise RuntimeError(f"Newton's method did not converge (residual {res:.1e}); "
                            "try larger n_x, n_s, n_u")
-    return c, res, steps
+    p1, p2 = C.chebval(y1, c), C.chebval(y2, c)
+    J = _basis_sums(y1, W * p2, n_x) + _basis_sums(y2, W * p1, n_x) - V
+    return c, res, steps, float(np.linalg.cond(J))
 
 
 def stationary_pdf(d: int, tau: float, tau_c: float, r: float, T_F: float = 1.0, *,
@@ -273,14 +279,14 @@ def stationary_pdf(d: int, tau: float, tau_c: float, r: float, T_F: float = 1.0,
     c = _interpolate(lambda k: np.exp(-0.5 * T * k * k), k_max, n)
     steps = 0
     while n <= 1024:
-        c, res, m = _solve(d, gamma, alpha, T_F, k_max ** 2, n, n_s, n_u, c)
+        c, res, m, cond = _solve(d, gamma, alpha, T_F, k_max ** 2, n, n_s, n_u, c)
         steps += m
         if np.abs(c[-(n // 8):]).max() > 1e-15:          # not resolved: more nodes
-            old = StationaryPdf(d, tau, tau_c, r, T_F, c, k_max, res, steps)
+            old = StationaryPdf(d, tau, tau_c, r, T_F, c, k_max, res, steps, cond)
             n *= 2
             c = _interpolate(old.phi, k_max, n)
             continue
-        sol = StationaryPdf(d, tau, tau_c, r, T_F, c, k_max, res, steps)
+        sol = StationaryPdf(d, tau, tau_c, r, T_F, c, k_max, res, steps, cond)
         if np.abs(sol.phi(np.linspace(0.9, 1.0, 11) * k_max)).max() < 1e-15:
             return sol
         # Phi has not decayed by k_max (it decays like exp(-a k) far out): widen the range

@@ -20,12 +20,16 @@ def gaussian(v, T):
 
 @pytest.mark.parametrize("d,tau,tau_c,T_F", [(1, 1.0, 0.5, 1.0), (2, 3.0, 0.2, 0.7), (3, 0.1, 2.0, 2.5)])
 def test_elastic_collisions_keep_the_bath_gaussian(d, tau, tau_c, T_F):
-    """r = 1: the Maxwellian at T_F solves the equation; the solver returns it to round-off."""
+    """r = 1: the Maxwellian at T_F solves the equation; the solver returns it to round-off,
+    amplified by the condition number of its Newton Jacobian (1.3e3 at d = 2, gamma = 30:
+    Phi is then off by up to 4.6e-13 at k ~ 1.6, and by how much depends on the BLAS).
+    Bound: 8 eps cond for Phi; (k_max/pi) times that for f = (1/pi) int Phi cos(kv) dk."""
     R = stationary_pdf(d, tau, tau_c, 1.0, T_F)
+    tol = 8 * np.finfo(float).eps * R.condition
+    k = np.linspace(0, R.k_max, 2001)
+    np.testing.assert_allclose(R.phi(k), np.exp(-T_F * k ** 2 / 2), rtol=0, atol=tol)
     v = np.linspace(-8, 8, 161) * math.sqrt(T_F)
-    np.testing.assert_allclose(R.pdf(v), gaussian(v, T_F), rtol=0, atol=2e-14)
-    np.testing.assert_allclose(R.phi(np.linspace(0, 5, 11)), np.exp(-T_F * np.linspace(0, 5, 11) ** 2 / 2),
-                               rtol=0, atol=1e-14)
+    np.testing.assert_allclose(R.pdf(v), gaussian(v, T_F), rtol=0, atol=R.k_max / math.pi * tol)
     assert R.T == pytest.approx(T_F, rel=1e-14)
     assert R.a2 == pytest.approx(0.0, abs=1e-13)
 
