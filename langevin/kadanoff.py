@@ -68,8 +68,14 @@ class Kadanoff(ParticleModel):
             self.x, self.v, self.tl, self.last, self.run_count, self.L, self.r, self.T_wall,
             self.tc, self.t, span, self.rng, *self.heap, self.size, self.collapse_dt, self.max_run)
         if status != K.OK:
-            raise InelasticCollapse(t_fail, [max(i_fail - 1, 0), i_fail, min(i_fail + 1, self.N - 1)],
+            err = InelasticCollapse(t_fail, [max(i_fail - 1, 0), i_fail, min(i_fail + 1, self.N - 1)],
                                     count, f"max_particle_collisions = {self.max_run} consecutive collisions of one "
                                     f"rod, each within collapse_dt = {self.collapse_dt:.3g}")
+            # the shared advice names the ring's dt; this model has no time step, so name its own keys
+            err.args = (f"inelastic collapse at t = {t_fail:.6g}: {err.collisions} collisions, past the "
+                        f"bound {err.bound}; rods {err.particles}; turn on the TC model (params.tc = t_c > 0), "
+                        "raise params.r or lower params.N (collapse is expected for N (1 - r) >~ 1), or, if the rods "
+                        "are only dense, lower params.collapse_dt or raise params.max_particle_collisions",)
+            raise err
         self.t += span
         return Chunk(n, span, inj, diss, ncoll, kinetic_integral=integral)
