@@ -414,8 +414,9 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     rng : numpy Generator or int seed
         The random stream (``np.random.default_rng(rng)`` for an int or None).
     progress : scenes.progress.Progress, optional
-        Updated after every chunk; when ``progress.stop`` is set the run ends early and
-        the averages cover the chunks done.
+        Updated after every chunk, burn-in included; when ``progress.stop`` is set the run
+        ends early and the averages cover the chunks done (set during the burn-in: nothing
+        is measured, ``hops`` is 0 and f_M and its errors are NaN).
     sampler : {"auto", "slots", "bands", "fenwick"}
         How a hop's boxes are drawn (:func:`sampler_for`): ``"slots"`` keeps the labelled
         boxes and draws in O(1) expected per hop (W_out, W_in = g m^beta, 0 <= beta <= 1);
@@ -446,16 +447,21 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
                                np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [])
     run = Hopper(model, N, M, n, rng, sampler)
     c = run.c
-    if progress is not None:
-        progress.total = float(hops)
-        progress.label = f"boxes gillespie N={N} M={M}"
     n_burn = int(burn_in * hops)
+    if progress is not None:
+        progress.total = float(n_burn + hops)
+        progress.label = f"boxes gillespie N={N} M={M}"
     done = 0
     while done < n_burn:
+        if progress is not None and progress.stop:
+            nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
+            return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
         run.start()
         step = min(n_burn - done, max(hops // chunks, 1))
         run.advance(step)
         done += step
+        if progress is not None:
+            progress.update(done)
     per = hops // chunks
     rows_h, rows_t, trace, snaps, durations = [], [], [], [], []
     for j in range(chunks):
@@ -469,7 +475,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         if snapshots:
             snaps.append(c.copy())
         if progress is not None:
-            progress.update((j + 1) * per)
+            progress.update(n_burn + (j + 1) * per)
             if progress.stop:
                 break
     width = max(r.size for r in rows_h)

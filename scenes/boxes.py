@@ -112,6 +112,9 @@ def _law(scene, progress):
 
 def run(scene, progress):
     P, se = _law(scene, progress)
+    if np.isnan(P).all():
+        scene.warnings.append("interrupted during the burn-in: nothing was measured")
+        return {}
     m = np.arange(P.size)
     out = {}
     if "density_pdf" in scene.observe:
@@ -133,9 +136,16 @@ def run(scene, progress):
         stochastic = scene.params["method"] == "gillespie"
         # exact and master laws: fit where P_m carries its relative precision
         keep = slice(None) if stochastic else slice(0, int(np.flatnonzero(P >= 1e-12 * P.max())[-1]) + 1)
-        r = boxes.fit(m[keep], P[keep], kind, stderr=se if stochastic else None)
-        out["alpha"] = {"value": r.alpha, "stderr": r.stderr["alpha"] if stochastic else 0.0,
-                        "form": kind, "beta": r.beta}
+        try:
+            r = boxes.fit(m[keep], P[keep], kind, stderr=se if stochastic else None)
+        except ValueError as err:
+            if not progress.stop:
+                raise
+            # interrupted after too few chunks to fit: keep the other observables
+            scene.warnings.append(f"alpha: not fitted, the run was interrupted too early ({err})")
+        else:
+            out["alpha"] = {"value": r.alpha, "stderr": r.stderr["alpha"] if stochastic else 0.0,
+                            "form": kind, "beta": r.beta}
     return out
 
 

@@ -1,10 +1,15 @@
 """The ``granular`` command.
 
-    granular run [SCENE.toml] -o DIR     run a scene (default: the embedded Fig. 8 scene)
+    granular run [SCENE.toml] -o DIR     run a scene (default: the embedded Fig. 8 scene);
+                                         --overwrite to replace the result DIR holds
     granular describe [MODEL]            list the models, or one model's keys and observables
     granular sweep SWEEP.toml -o DIR     run a parameter sweep (process pool, or Dask)
     granular sweep --status DIR          what is done, failed and left in a sweep folder
     granular plot DIR                    each scalar observable of a sweep against its axes
+    granular --version                   the package version
+
+An output folder is checked before any work (README, "Reliability"); a refusal is one line
+on stderr and exit code 2.
 """
 from __future__ import annotations
 
@@ -13,6 +18,7 @@ import sys
 from importlib import resources
 
 from . import scene as S
+from .output import OutputError, check_folder, earlier_result
 from .progress import Progress
 from .spec import REQUIRED, SceneError
 
@@ -22,32 +28,55 @@ def default_scene() -> str:
     return resources.files("scenes").joinpath("defaults/default.toml").read_text()
 
 
+def _bar(args) -> bool | None:
+    """The progress bar's ``enabled``: off with -q, on with --progress, else on a terminal."""
+    return False if args.quiet else (True if args.progress else None)
+
+
 def _run(args) -> int:
     try:
         scene = S.load(args.scene if args.scene else default_scene())
     except SceneError as err:
         print(f"granular: bad scene: {err}", file=sys.stderr)
         return 2
-    progress = Progress(1.0, label=scene.model,
-                        enabled=False if args.quiet else (True if args.progress else None))
     try:
-        result = S.run(scene, progress)
+        check_folder("-o", args.out)
+        earlier = earlier_result("-o", args.out, args.overwrite)
+    except OutputError as err:
+        print(f"granular: {err}", file=sys.stderr)
+        return 2
+    try:
+        result = S.run(scene, Progress(1.0, label=scene.model, enabled=_bar(args)))
     except Exception as err:  # the partial result is still written
         result = getattr(err, "result", None)
-        if result is not None:
-            S.write(result, args.out)
-            print(f"granular: {result['error']}\npartial result written to {args.out}/result.json",
+        if result is None:
+            raise
+        path = _write(result, args.out, earlier)
+        if path is not None:
+            kept = "" if earlier is None else f" (the earlier result in {args.out} is kept)"
+            print(f"granular: {result['error']}\npartial result written to {path}{kept}",
                   file=sys.stderr)
-            return 1
-        raise
-    path = S.write(result, args.out)
-    for name, obs in result["observables"].items():
+        return 1
+    for name, obs in result["observables"].items():   # before writing: a full disk loses nothing
         if isinstance(obs, dict) and "value" in obs:
             print(f"{name:>16} = {obs['value']:.6g} ± {obs['stderr']:.2g}")
     for w in result.get("warnings", []):
         print(f"warning: {w}", file=sys.stderr)
+    path = _write(result, args.out, earlier)
+    if path is None:
+        return 1
     print(f"{result['status']}: {path} ({result['wall_time']:.1f} s)")
     return 0 if result["status"] == "ok" else 130
+
+
+def _write(result, out, earlier):
+    """Write ``result`` in ``out`` (see :func:`scenes.scene.write`); None, said in one line,
+    if the folder stopped taking files during the run (full disk, removed, permissions)."""
+    try:
+        return S.write(result, out, replaces=earlier)
+    except OSError as err:
+        print(f"granular: -o {str(out)!r}: cannot write the result: {err}", file=sys.stderr)
+        return None
 
 
 def _describe(args) -> int:
@@ -94,7 +123,10 @@ def _sweep(args) -> int:
         out = args.out or Path(args.sweep).stem
         summary = SW.run(sweep, out, workers=args.workers, scheduler=args.scheduler,
                          dask=args.dask == "local", retry_failed=args.retry_failed,
-                         bar=False if args.quiet else None)
+                         overwrite=args.overwrite, bar=_bar(args))
+    except OutputError as err:
+        print(f"granular: {err}", file=sys.stderr)
+        return 2
     except SceneError as err:
         print(f"granular: bad sweep: {err}", file=sys.stderr)
         return 2
@@ -129,10 +161,13 @@ def _plot(args) -> int:
 
 def main(argv=None) -> int:
     parser = argparse.ArgumentParser(prog="granular", description="Kinetic models of driven granular gases.")
+    parser.add_argument("--version", action="version", version=f"granular {S.version()}")
     sub = parser.add_subparsers(dest="command", required=True)
     p = sub.add_parser("run", help="run one scene")
     p.add_argument("scene", nargs="?", help="scene TOML file (default: the embedded Fig. 8 scene)")
     p.add_argument("-o", "--out", default="out", help="output folder (default: out)")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace the result an -o folder already holds (default: refuse it)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
     p.add_argument("--progress", action="store_true",
                    help="draw the progress bar even when stderr is not a terminal (log files)")
@@ -151,7 +186,11 @@ def main(argv=None) -> int:
     where.add_argument("--scheduler", metavar="ADDRESS", help="run on this dask.distributed scheduler")
     where.add_argument("--dask", choices=["local"], help="run on a dask.distributed LocalCluster")
     p.add_argument("--retry-failed", action="store_true", help="run the failed points again")
+    p.add_argument("--overwrite", action="store_true",
+                   help="replace a different sweep the -o folder holds (the same sweep resumes)")
     p.add_argument("-q", "--quiet", action="store_true", help="no progress bar")
+    p.add_argument("--progress", action="store_true",
+                   help="draw the progress bar even when stderr is not a terminal (log files)")
     p.set_defaults(func=_sweep)
     p = sub.add_parser("plot", help="plot the scalar observables of a sweep against its axes")
     p.add_argument("dir", help="sweep output folder")

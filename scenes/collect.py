@@ -41,7 +41,8 @@ def collect(out) -> Table:
     out = Path(out)
     record = out / "sweep.json"
     if not record.exists():
-        raise SceneError(f"{str(out)!r}: no sweep.json there; not a sweep folder")
+        raise SceneError(f"DIR {str(out)!r}: not a sweep folder (no sweep.json); give the "
+                         "-o folder of a granular sweep")
     sweep = SW.load(json.loads(record.read_text()))
     shape = sweep.shape
     status = np.full(shape, "left", dtype=object)

@@ -13,7 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from .collect import Table, collect
-from .output import pyplot, save
+from .output import check_folder, pyplot, save
 from .spec import SceneError
 
 
@@ -43,7 +43,8 @@ def plot(out, x: str | None = None) -> list[Path]:
     """Draw ``DIR/plots/NAME.png`` for each scalar observable; return the paths.
 
     ``x`` is the axis along the abscissa (default: the last axis, replica aside, with more
-    than one value).
+    than one value). ``DIR/plots`` belongs to this function: any other PNG there (of an
+    observable the sweep no longer has) is removed, so the folder shows only this sweep.
     """
     plt = pyplot()
 
@@ -58,7 +59,7 @@ def plot(out, x: str | None = None) -> list[Path]:
         raise SceneError(f"--x {x!r}: not an axis of this sweep; axes: " + ", ".join(names))
     xaxis = axes[names.index(x)]
     others = [a for a in axes if a.name != x]
-    folder = Path(out) / "plots"
+    folder = check_folder("DIR", Path(out) / "plots")
     folder.mkdir(exist_ok=True)
     fixed = ", ".join(f"{a.name} = {a.values[0]!r}" for a in others if len(a.values) == 1)
     varying = [a for a in others if len(a.values) > 1]
@@ -92,4 +93,6 @@ def plot(out, x: str | None = None) -> list[Path]:
             ax.legend(fontsize=7)
         path = save(fig, folder / f"{name}.png")
         paths.append(path)
+    for stale in set(folder.glob("*.png")) - set(paths):
+        stale.unlink()
     return paths

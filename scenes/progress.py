@@ -1,9 +1,10 @@
 """A progress bar for long runs, and the cooperative interrupt that keeps finished work.
 
 The bar is drawn on stderr only when stderr is a terminal. While a run is in progress the
-first Ctrl-C does not kill it: it sets :attr:`Progress.stop`, the model's loop ends at its
-next chunk, and the runner writes what was measured so far with status ``interrupted``.
-A second Ctrl-C raises ``KeyboardInterrupt`` as usual.
+first Ctrl-C (SIGINT) or SIGTERM (what SLURM and PBS send before killing a job) does not kill
+it: it sets :attr:`Progress.stop`, the model's loop ends at its next chunk, and the runner
+writes what was measured so far with status ``interrupted``. A second one raises
+``KeyboardInterrupt`` as usual.
 """
 from __future__ import annotations
 
@@ -11,6 +12,9 @@ import signal
 import sys
 import threading
 import time
+
+#: the signals that stop a run cooperatively (the first one; a second aborts)
+INTERRUPTS = (signal.SIGINT, signal.SIGTERM)
 
 
 class Progress:
@@ -34,7 +38,7 @@ class Progress:
         self.stop = False
         self._t0 = time.perf_counter()
         self._last = 0.0
-        self._old_handler = None
+        self._old_handlers = {}
 
     def update(self, done: float) -> None:
         """Record that ``done`` units of the total are finished; redraw at most 10 times/s."""
@@ -61,24 +65,25 @@ class Progress:
     # -- cooperative interrupt -------------------------------------------------------
     def __enter__(self):
         if threading.current_thread() is threading.main_thread():
-            self._old_handler = signal.getsignal(signal.SIGINT)
-            signal.signal(signal.SIGINT, self._on_sigint)
+            for sig in INTERRUPTS:
+                self._old_handlers[sig] = signal.signal(sig, self._on_signal)
         return self
 
     def __exit__(self, *exc):
-        if self._old_handler is not None:
-            signal.signal(signal.SIGINT, self._old_handler)
-            self._old_handler = None
+        for sig, handler in self._old_handlers.items():
+            if handler is not None:   # None: not installed from Python, cannot be restored
+                signal.signal(sig, handler)
+        self._old_handlers = {}
         self.close()
         return False
 
-    def _on_sigint(self, signum, frame):
+    def _on_signal(self, signum, frame):
         if self.stop:
             raise KeyboardInterrupt
         self.stop = True
         if self.enabled:
-            sys.stderr.write("\ninterrupt: finishing the current chunk and saving what is done "
-                             "(Ctrl-C again to abort)\n")
+            sys.stderr.write(f"\ninterrupt ({signal.Signals(signum).name}): finishing the current "
+                             "chunk and saving what is done (again to abort)\n")
 
 
 def silent() -> Progress:

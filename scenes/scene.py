@@ -93,13 +93,26 @@ def model(name: str) -> Model:
     return importlib.import_module(REGISTRY[name]).MODEL
 
 
+def read_file(what: str, path: str | os.PathLike) -> str:
+    """The text of the file ``path``; a SceneError naming ``what`` and the path if it is
+    missing, a folder, unreadable or not UTF-8 text."""
+    path = Path(path)
+    if not path.exists():
+        raise SceneError(f"{what} {str(path)!r} does not exist")
+    if path.is_dir():
+        raise SceneError(f"{what} {str(path)!r} is a folder; give a TOML file")
+    try:
+        return path.read_text()
+    except OSError as err:
+        raise SceneError(f"{what} {str(path)!r} cannot be read: {err.strerror or err}") from None
+    except UnicodeDecodeError:
+        raise SceneError(f"{what} {str(path)!r} is not UTF-8 text (a TOML file is)") from None
+
+
 def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
     """Validate a scene given as a dict, TOML text or a path to a TOML file."""
     if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):
-        path = Path(source)
-        if not path.exists():
-            raise SceneError(f"scene file {str(path)!r} does not exist")
-        source = path.read_text()
+        source = read_file("scene file", source)
     if isinstance(source, str):
         try:
             source = tomllib.loads(source)
@@ -204,28 +217,47 @@ def to_json(obj):
     return obj
 
 
-def write(result: dict[str, Any], out: str | os.PathLike) -> Path:
-    """Write ``result.json``, ``arrays.npz`` (every curve) and one PNG per curve in ``out``.
+def write(result: dict[str, Any], out: str | os.PathLike, replaces: dict | None = None) -> Path:
+    """Write ``result.json``, ``arrays.npz`` (every curve) and one PNG per curve in ``out``;
+    return the path of the JSON file written.
 
     Each file is written to a temporary name and renamed, so a crash never leaves a torn file.
+    ``replaces`` is the earlier result ``out`` holds (see :func:`scenes.output.earlier_result`),
+    or None. A failed result never replaces it: it is written alone as ``result.failed.json``
+    and the earlier files stay as they were. Any other result replaces it, and the earlier
+    files it does not write itself (PNGs of other curves, arrays.npz, a result.failed.json)
+    are removed once the new result.json is in place.
     """
-    from .output import plot_curve
+    from .output import plot_curve, result_files
 
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    arrays = {}
+    if replaces is not None and result.get("status") == "failed":
+        return _write_json(result, out / "result.failed.json")
+    written, arrays = ["result.json"], {}
     for name, obs in result.get("observables", {}).items():
         if isinstance(obs, dict) and "value" not in obs:
             for col, val in obs.items():
                 if isinstance(val, np.ndarray):
                     arrays[f"{name}.{col}"] = val
             if "plot" in obs:
-                plot_curve(name, obs, out / f"{name}.png", result)
+                plot_curve(name, obs, out / f"{name}.tmp.png", result)
+                os.replace(out / f"{name}.tmp.png", out / f"{name}.png")
+                written.append(f"{name}.png")
     if arrays:
         tmp = out / "arrays.tmp.npz"
         np.savez(tmp, **arrays)
         os.replace(tmp, out / "arrays.npz")
-    tmp = out / "result.json.tmp"
+        written.append("arrays.npz")
+    path = _write_json(result, out / "result.json")
+    if replaces is not None:
+        for name in {*result_files(replaces), "result.failed.json"} - set(written):
+            (out / name).unlink(missing_ok=True)
+    return path
+
+
+def _write_json(result: dict[str, Any], path: Path) -> Path:
+    tmp = path.with_name(path.name + ".tmp")
     tmp.write_text(json.dumps(to_json(result), indent=1))
-    os.replace(tmp, out / "result.json")
-    return out / "result.json"
+    os.replace(tmp, path)
+    return path

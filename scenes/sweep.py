@@ -47,7 +47,8 @@ from typing import Any
 import numpy as np
 
 from . import scene as S
-from .progress import Progress
+from .output import OutputError, check_folder
+from .progress import INTERRUPTS, Progress
 from .spec import Param, SceneError
 
 try:  # Python >= 3.11
@@ -151,11 +152,13 @@ def load(source: dict[str, Any] | str | os.PathLike) -> Sweep:
     base_dir = Path(".")
     if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):
         path = Path(source)
-        if not path.exists():
-            raise SceneError(f"sweep file {str(path)!r} does not exist")
         base_dir = path.parent
-        text = path.read_text()
-        source = json.loads(text) if path.suffix == ".json" else text
+        source = S.read_file("sweep file", path)
+        if path.suffix == ".json":
+            try:
+                source = json.loads(source)
+            except ValueError as err:
+                raise SceneError(f"sweep file {str(path)!r} is not valid JSON: {err}") from None
     if isinstance(source, str):
         try:
             source = tomllib.loads(source)
@@ -167,10 +170,11 @@ def load(source: dict[str, Any] | str | os.PathLike) -> Sweep:
     seed = Param(int, 0, low=0, doc="root seed of the sweep").validate("seed", source.get("seed", 0))
     base = source.get("scene")
     if isinstance(base, str):
-        path = base_dir / base
-        if not path.exists():
-            raise SceneError(f"scene = {base!r}: file {str(path)!r} does not exist")
-        base = tomllib.loads(path.read_text())
+        text = S.read_file(f"scene = {base!r}: file", base_dir / base)
+        try:
+            base = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as err:
+            raise SceneError(f"scene = {base!r}: not valid TOML: {err}") from None
     if not isinstance(base, dict):
         raise SceneError(f"scene = {base!r}: must be a table (the base scene) or a TOML file name")
     if "seed" in base:
@@ -286,7 +290,10 @@ def compute(scene: dict[str, Any]) -> dict[str, Any]:
 
 
 def _worker_init(parent: int) -> None:
-    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    # the sweep's main process owns Ctrl-C and SIGTERM (a batch system sends it to every
+    # process of the job): a worker finishes its point, which the main process then writes
+    for sig in INTERRUPTS:
+        signal.signal(sig, signal.SIG_IGN)
     # a pool worker blocks on its task queue forever if the sweep is killed (SIGKILL): leave then
     threading.Thread(target=_watch_parent, args=(parent,), daemon=True).start()
 
@@ -367,24 +374,55 @@ def _store(out: Path, i: int, sweep: Sweep, result: dict) -> None:
     os.rename(tmp, final)
 
 
-def _prepare(sweep: Sweep, out: Path) -> None:
-    """Check that ``out`` holds this sweep (or nothing) and record it as sweep.json."""
+#: what a sweep writes in its folder besides points/ and plots/
+_SWEEP_FILES = ("sweep.json", "results.csv", "results.nc")
+
+
+def _other(sweep: Sweep, out: Path, overwrite: bool) -> bool:
+    """Whether ``out`` holds a different sweep, which ``overwrite`` replaces; refuse it
+    otherwise, and refuse a folder holding the result of a run (nothing is written)."""
+    if (out / "result.json").exists() and not (out / "sweep.json").exists():
+        raise OutputError(f"-o {str(out)!r}: holds the result of a run (result.json), not a "
+                          "sweep; use another folder")
     record = out / "sweep.json"
+    if not record.exists():
+        return False
     mine = S.to_json(sweep.as_dict())
-    if record.exists():
+    try:
         theirs = json.loads(record.read_text())
-        if theirs != mine:
-            what = next(k for k in ("seed", "scene", "axes") if theirs.get(k) != mine.get(k))
-            raise SceneError(f"-o {str(out)!r}: holds a different sweep ({what} differs); "
-                             "use another output folder")
+    except (OSError, ValueError):
+        theirs = {}
+    if theirs == mine:
+        return False
+    what = next((f"{k} differs" for k in ("seed", "scene", "axes") if theirs.get(k) != mine.get(k)),
+                "its sweep.json cannot be read")
+    if not overwrite:
+        raise OutputError(f"-o {str(out)!r}: holds a different sweep ({what}); use another "
+                          "folder, or --overwrite to replace it")
+    return True
+
+
+def _replace(out: Path) -> None:
+    """Remove the earlier sweep in ``out``: its points, plots and collected results."""
+    shutil.rmtree(out / "points", ignore_errors=True)
+    shutil.rmtree(out / "plots", ignore_errors=True)
+    for name in _SWEEP_FILES:
+        (out / name).unlink(missing_ok=True)
+
+
+def _record(sweep: Sweep, out: Path) -> None:
+    """Record the sweep as ``out/sweep.json`` (unless there already)."""
+    record = out / "sweep.json"
+    if record.exists():
         return
     tmp = out / "sweep.json.tmp"
-    tmp.write_text(json.dumps(mine, indent=1))
+    tmp.write_text(json.dumps(S.to_json(sweep.as_dict()), indent=1))
     os.replace(tmp, record)
 
 
 def run(sweep: Sweep, out, *, workers: int | None = None, scheduler: str | None = None,
-        dask: bool = False, retry_failed: bool = False, bar: bool | None = None) -> dict[str, Any]:
+        dask: bool = False, retry_failed: bool = False, overwrite: bool = False,
+        bar: bool | None = None) -> dict[str, Any]:
     """Run the points of ``sweep`` not yet in ``out``.
 
     Parameters
@@ -397,25 +435,33 @@ def run(sweep: Sweep, out, *, workers: int | None = None, scheduler: str | None 
         Use a Dask LocalCluster of ``workers`` processes instead of the process pool.
     retry_failed : bool
         Run the failed points again (same seed: only useful after changing the code).
+    overwrite : bool
+        Replace a different sweep that ``out`` holds (its points, plots and results are
+        removed); without it such a folder is refused before anything is written. A folder
+        holding this same sweep is always resumed, never cleared.
     bar : bool, optional
         Draw the progress bar; default: when stderr is a terminal.
 
     Returns ``{"points", "done", "failed", "left", "ran", "interrupted", "lost"}`` (``lost``:
     point -> error of the points the runner lost, e.g. to a dead worker; they stay left, for
-    a rerun). Ctrl-C once: no new
-    point starts and the running ones finish and are written; twice: the workers are stopped.
+    a rerun). Ctrl-C or SIGTERM once: no new point starts and the running ones finish and
+    are written; twice: the workers are stopped.
     """
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SceneError(f"--workers = {workers!r}: must be an integer >= 1")
+    out = check_folder("-o", out)
     sweep.validate()
-    out = Path(out)
-    (out / "points").mkdir(parents=True, exist_ok=True)
+    replace = _other(sweep, out, overwrite)
+    out.mkdir(parents=True, exist_ok=True)
     with open(out / ".lock", "w") as lock:   # released when closed, or when the process dies
         try:
             fcntl.flock(lock, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise SceneError(f"-o {str(out)!r}: another sweep is running in this folder") from None
-        _prepare(sweep, out)
+            raise OutputError(f"-o {str(out)!r}: another sweep is running in this folder") from None
+        if replace:
+            _replace(out)
+        (out / "points").mkdir(exist_ok=True)
+        _record(sweep, out)
         return _run(sweep, out, workers or os.cpu_count() or 1, scheduler, dask, retry_failed, bar)
 
 
@@ -436,7 +482,9 @@ def _run(sweep, out, workers, scheduler, dask, retry_failed, bar):
         try:
             with progress:
                 while True:
-                    while not progress.stop and len(pending) < 2 * runner.slots:
+                    # no more points handed out than can run at once: a point queued
+                    # behind the running ones would still start after an interrupt
+                    while not progress.stop and len(pending) < runner.slots:
                         i = next(queue, None)
                         if i is None:
                             break
