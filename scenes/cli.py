@@ -18,6 +18,7 @@ import sys
 from importlib import resources
 
 from . import scene as S
+from .glossary import OBSERVABLES
 from .output import OutputError, check_folder, earlier_result
 from .progress import Progress
 from .spec import REQUIRED, SceneError
@@ -100,8 +101,9 @@ def _describe(args) -> int:
             print(f"  {key:<24} {p.allowed()}; {default}. {p.doc}")
     print("[observe]")
     for name, opts in m.observables.items():
-        print(f"  {name}" + (" { " + ", ".join(f"{k}: {p.allowed()}" for k, p in opts.items()) + " }"
-                             if opts else ""))
+        options = ("; options { " + ", ".join(f"{k}: {p.allowed()}" for k, p in opts.items()) + " }"
+                   if opts else "")
+        print(f"  {name:<24} {OBSERVABLES[name]}{options}")
     return 0
 
 

@@ -272,6 +272,16 @@ def test_plot_leaves_only_the_plots_of_this_sweep(work, capsys):
     assert sorted(p.name for p in (work / "sweep" / "plots").iterdir()) == ["T_g.png"]
 
 
+@pytest.mark.parametrize("name", sorted(S.REGISTRY))
+def test_describe_says_what_each_observable_means(capsys, name):
+    from scenes.glossary import OBSERVABLES
+    assert cli.main(["describe", name]) == 0
+    listed = capsys.readouterr().out.split("[observe]\n")[1].splitlines()
+    assert [line.split()[0] for line in listed] == list(S.model(name).observables)
+    for line in listed:
+        assert OBSERVABLES[line.split()[0]] in line
+
+
 def test_version(capsys):
     with pytest.raises(SystemExit) as info:
         cli.main(["--version"])
