@@ -20,6 +20,8 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
+from langevin.expression import ExpressionError, parse
+
 m_, P0_, mu_, N_, M_ = sp.symbols("m P0 mu N M", real=True)
 SYMBOLS = {"m": m_, "P0": P0_, "mu": mu_, "N": N_, "M": M_}
 
@@ -28,19 +30,27 @@ class RateError(ValueError):
     """A rate model is malformed or violates a condition of eq. (norm)."""
 
 
+class RateExpressionError(RateError, ExpressionError):
+    """A rate's text is not an allowed expression (see :mod:`langevin.expression`)."""
+
+
 def _parse(text: str, name: str, allow_mu: bool) -> sp.Expr:
-    allowed = dict(SYMBOLS)
-    if not allow_mu:
-        allowed.pop("mu")
+    """The rate ``text`` read by :func:`langevin.expression.parse` (never evaluated)."""
+    allowed = {k: v for k, v in SYMBOLS.items() if allow_mu or k != "mu"}
     try:
-        expr = sp.sympify(text, locals=allowed)
-    except (sp.SympifyError, SyntaxError, TypeError) as err:
-        raise RateError(f"{name} = {text!r}: not a sympy expression ({err})") from None
-    extra = sorted(str(s) for s in expr.free_symbols if s not in allowed.values())
-    if extra:
-        raise RateError(f"{name} = {text!r}: unknown symbol {extra[0]!r}; allowed symbols are "
-                        + ", ".join(allowed))
-    return expr
+        return parse(text, allowed, name)
+    except ExpressionError as err:
+        raise RateExpressionError(str(err)) from None
+
+
+def _traced(value):
+    """What a user's callable returned for sympy symbols: its expression, or None where it
+    is no sympy expression or number (then the rate is used numerically only)."""
+    if isinstance(value, sp.Expr):
+        return value
+    if isinstance(value, (int, float, np.integer, np.floating)) and not isinstance(value, bool):
+        return sp.Float(float(value))
+    return None
 
 
 def _vectorise(fun: Callable) -> Callable:
@@ -108,7 +118,7 @@ class RateModel:
                 user = spec
                 fun = user if allow_mu else (lambda m, P0, mu, N, M, f=user: f(m, P0, N, M))
                 try:
-                    expr = sp.sympify(fun(m_, P0_, mu_, N_, M_))
+                    expr = _traced(fun(m_, P0_, mu_, N_, M_))
                 except Exception:  # not plain arithmetic: numeric use only
                     expr = None
             else:

@@ -30,7 +30,7 @@ k = sp.Symbol("k", integer=True, positive=True)
 
 def _large_N(expr):
     """Rates at fixed lambda = N/M: substitute N = lambda M."""
-    return sp.sympify(expr).subs(N_, lam * M_)
+    return expr.subs(N_, lam * M_)
 
 
 def ratios(rates: RateModel):
@@ -136,7 +136,10 @@ def power(beta=sp.Symbol("beta", positive=True)):
     alpha are polylogarithms, solved numerically in exact.py)."""
     rates = make("power", beta=1.0)
     first, _ = ratios(rates)  # (1/M)/mu
-    b = sp.sympify(beta)
+    if not isinstance(beta, (sp.Expr, int, float)) or isinstance(beta, bool):
+        raise TypeError(f"beta = {beta!r}: must be a number or a sympy expression")
+    b = beta if isinstance(beta, sp.Expr) else (sp.Integer(beta) if isinstance(beta, int)
+                                                else sp.Float(beta))
     q = sp.Symbol("q", positive=True)  # q = 1 - P0
     win = mu_ * q * k ** b
     wout = mu_ * (k + 1) ** b

@@ -33,6 +33,8 @@ import numpy as np
 import scipy.fft
 import sympy
 
+from langevin.expression import parse
+
 #: the points at which a force is checked: 0, +-10^-6 ... +-10^4, dense near 0 and 1
 _CHECK_U = np.concatenate([[0.0], np.logspace(-6, 4, 401), np.linspace(0.0, 3.0, 301)[1:]])
 
@@ -196,10 +198,7 @@ MAX_SORTED_DEGREE = 4
 def from_expression(expr) -> Force:
     """A force from a sympy expression (or its text) in the single symbol ``u``."""
     text = str(expr)
-    try:
-        e = sympy.sympify(expr, locals={"u": U}) if isinstance(expr, str) else expr
-    except (sympy.SympifyError, SyntaxError, TypeError) as err:
-        raise ValueError(f"g = {text!r}: not a sympy expression in u ({err})") from None
+    e = parse(expr, {"u": U}, "g") if isinstance(expr, str) else expr   # never evaluated
     if not isinstance(e, sympy.Expr):
         raise ValueError(f"g = {text!r}: not a sympy expression in u")
     e = e.subs(sympy.Symbol("u"), U)

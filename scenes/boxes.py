@@ -26,6 +26,7 @@ import numpy as np
 
 import boxes
 from boxes.rates import RateError
+from langevin.expression import ExpressionError
 from scenes.scene import Model
 from scenes.spec import Param, SceneError
 
@@ -36,6 +37,8 @@ def _rates_check(value):
             "must be 'unbiased', 'biased', 'power' or a table { W_in = '...', W_out = '...' }"
     try:
         boxes.make(value)
+    except ExpressionError as err:   # names the table's key and its text
+        raise SceneError(f"params.rates.{err}") from None
     except RateError as err:
         return str(err)
     return None

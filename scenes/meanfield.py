@@ -18,6 +18,7 @@ import math
 
 import numpy as np
 
+from langevin.expression import ExpressionError
 from langevin.stats import block_means, scalar
 from meanfield import fokker_planck as fp
 from meanfield import forces, particles, stationary
@@ -31,6 +32,8 @@ def _check_g(value):
         return None
     try:
         forces.from_expression(value)
+    except ExpressionError as err:   # names the key and the text
+        raise SceneError(f"params.{err}") from None
     except ValueError as err:
         return f"must be 'linear', 'two_regime' or a sympy expression in u ({err})"
     return None

@@ -62,7 +62,7 @@ def test_bad_functions_are_refused(g, words):
 
 @pytest.mark.parametrize("text, words", [
     ("u", "dissipative"), ("-u**2", "antisymmetric"), ("-u + v", "unknown symbol"),
-    ("-u +", "not a sympy expression"),
+    ("-u +", "expected a number, a name or .* at position 4"),
 ])
 def test_bad_expressions_are_refused(text, words):
     with pytest.raises(ValueError, match=words):
