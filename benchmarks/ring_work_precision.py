@@ -35,7 +35,7 @@ def run(dt, splitting, integrator, duration, seed):
              "params": {"N": 1000, "tau": 1.0, "r": 0.8, "dt": dt,
                         "splitting": splitting, "integrator": integrator},
              "time": {"burn_in": 20.0, "duration": duration, "sample_every": max(dt, 0.4)},
-             "observe": {"T_g": True, "velocity_pdf": {"bins": 51, "vmax": 5.0, "unit": 1.0}}}
+             "observe": {"T_g": True, "velocity_pdf": {"bins": 51, "v_max": 5.0, "unit": 1.0}}}
     t0 = time.perf_counter()
     o = scenes.run(scene)["observables"]
     return o, time.perf_counter() - t0

@@ -572,7 +572,7 @@ def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
     if "velocity_pdf_at_density" in observe:
         o = observe["velocity_pdf_at_density"]
         R = o["R"] if o["R"] is not None else 2.0 * spacing
-        out["velocity_pdf_at_density"] = VelocityPdfAtDensity(L, R, o["m"], o["bins"], o["vmax"],
+        out["velocity_pdf_at_density"] = VelocityPdfAtDensity(L, R, o["m"], o["bins"], o["v_max"],
                                                               n_chunks)
     if "snapshot" in observe:
         o = observe["snapshot"]

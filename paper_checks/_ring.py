@@ -122,7 +122,7 @@ def box_runs(size: str):
                               T_err=T.std(axis=0, ddof=1) / math.sqrt(replicas))
     duration = 2000.0 if size == "quick" else 40000.0
     c = ring(300, dt=0.01, tau=100.0, r=0.7, burn_in=300.0, duration=duration, seed=950,
-             observe={**obs, "velocity_pdf": {"bins": 121, "vmax": 6.0}})
+             observe={**obs, "velocity_pdf": {"bins": 121, "v_max": 6.0}})
     out["clustered"] = {"m": c["density_pdf"]["m"], "f": c["density_pdf"]["f"],
                         "f_err": c["density_pdf"]["stderr"], "binomial": c["density_pdf"]["binomial"],
                         "Tm": c["box_temperature"]["m"], "T": c["box_temperature"]["T_unbiased"],

@@ -24,7 +24,7 @@ def pdf_check(name, title, d, N, tau_c, l, size, out, burn_in, duration):
     fig, ax = plt.subplots(figsize=(6, 4.2))
     for regime, tau, r in (("Gaussian", 0.01, 0.99), ("non-Gaussian", 100.0, 0.5)):
         res = scenes.run(bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, 200, {
-            "a2": True, "velocity_pdf": {"bins": 81, "vmax": 8.0}}))["observables"]
+            "a2": True, "velocity_pdf": {"bins": 81, "v_max": 8.0}}))["observables"]
         a2 = res["a2"]
         bias = -2.0 / (N * d + 2)
         if regime == "Gaussian":

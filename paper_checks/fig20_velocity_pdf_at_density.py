@@ -22,8 +22,8 @@ def run(size, out):
     N, burn, dur = (600, 150.0, 30.0) if size == "quick" else (10000, 300.0, 300.0)
     R = 1.0
     res = scenes.run(bird_scene(2, N, 100.0, 0.5, 0.05, 0.22, burn, dur, 100, {
-        "a2": True, "velocity_pdf": {"bins": 61, "vmax": 6.0},
-        "velocity_pdf_at_density": {"R": R, "m": [1, 5], "bins": 61, "vmax": 6.0}}))["observables"]
+        "a2": True, "velocity_pdf": {"bins": 61, "v_max": 6.0},
+        "velocity_pdf_at_density": {"R": R, "m": [1, 5], "bins": 61, "v_max": 6.0}}))["observables"]
     check = Check("fig20_velocity_pdf_at_density", TITLE, size)
     vp = res["velocity_pdf"]
     # for an isotropic law <v_x^4>/(3 <v_x^2>^2) - 1 equals the Sonine a2 of |v|

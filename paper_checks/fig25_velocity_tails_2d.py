@@ -41,7 +41,7 @@ def run(size, out):
         N = {"quick": 800, "full": 3000 if name == "b" else 10000}[size]
         burn, dur = (100.0, 30.0) if size == "quick" else (300.0, 1000.0)
         pdf = scenes.run(bird_scene(2, N, tau, r, tau_c, l, burn, dur, 200, {
-            "velocity_pdf": {"bins": 81, "vmax": 8.0}}))["observables"]["velocity_pdf"]
+            "velocity_pdf": {"bins": 81, "v_max": 8.0}}))["observables"]["velocity_pdf"]
         sig = math.sqrt(pdf["T"])
         u, p, se = pdf["v"] / sig, pdf["pdf"] * sig, pdf["stderr"] * sig
         fits = {k: tail_fit(u, p, se, k, 1.5) for k in (2.0, 1.5, 1.0)}

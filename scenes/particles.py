@@ -23,7 +23,7 @@ OBSERVABLES = {
     "collision_rate": {},
     "tc_fraction": {},
     "velocity_pdf": {"bins": Param(int, 101, low=3, doc="histogram bins"),
-                     "vmax": Param(float, 6.0, low=0, low_open=True, doc="histogram range +-vmax u"),
+                     "v_max": Param(float, 6.0, low=0, low_open=True, doc="histogram range +-v_max u"),
                      "unit": Param(float, None, low=0, low_open=True,
                                    doc="u (default: the rms velocity at the first sample); fix it to "
                                        "compare histograms of different runs bin by bin")},
@@ -69,7 +69,7 @@ def run(scene, progress, sim, extra=None):
     observers = {name: make() for name, make in series.items() if name in obs}
     if "velocity_pdf" in obs:
         o = obs["velocity_pdf"]
-        observers["velocity_pdf"] = O.VelocityPdf(o["bins"], o["vmax"], o["unit"])
+        observers["velocity_pdf"] = O.VelocityPdf(o["bins"], o["v_max"], o["unit"])
     if "density_profile" in obs:
         o = obs["density_profile"]
         observers["density_profile"] = O.DensityProfile(sim.L, o["bins"], o["snapshots"], n_chunks)

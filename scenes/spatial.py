@@ -40,8 +40,8 @@ SPATIAL_OBSERVABLES = {
         "R": Param(float, None, low=0, low_open=True, doc="radius (default 2 mean spacings)"),
         "m": Param(list, [1, 5], check=_counts, doc="neighbour counts m to condition on"),
         "bins": Param(int, 61, low=3, doc="histogram bins"),
-        "vmax": Param(float, 6.0, low=0, low_open=True,
-                      doc="range +-vmax u, u the rms velocity component at the first sample"),
+        "v_max": Param(float, 6.0, low=0, low_open=True,
+                      doc="range +-v_max u, u the rms velocity component at the first sample"),
     },
     "snapshot": {
         "at": Param(float, 1.0, low=0, high=1, doc="when, as a fraction of the measured run"),
