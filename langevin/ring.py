@@ -35,7 +35,7 @@ from .thermostats import THERMOSTATS, coefficients, free_flight
 PARAMS = {
     "N": Param(int, low=2, doc="number of rods"),
     "L": Param(float, None, low=0, low_open=True, doc="ring length (default N: density 1)"),
-    "tau": Param(float, 1.0, low=0, low_open=True, doc="bath relaxation time (inf allowed)"),
+    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
     "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
     "r": Param(float, low=0, high=1, doc="restitution coefficient"),
     "dt": Param(float, low=0, low_open=True, doc="time step"),

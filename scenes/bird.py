@@ -12,7 +12,7 @@ PARAMS = {
     "d": Param(int, 2, choices=(1, 2, 3), doc="dimension of the torus"),
     "N": Param(int, low=2, doc="number of particles"),
     "L": Param(float, None, low=0, low_open=True, doc="side of the torus (default N^(1/d): density 1)"),
-    "tau": Param(float, 1.0, low=0, low_open=True, doc="bath relaxation time (inf allowed)"),
+    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
     "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
     "r": Param(float, low=0, high=1, doc="restitution coefficient"),
     "dt": Param(float, low=0, low_open=True, doc="time step"),

@@ -31,7 +31,8 @@ class Param:
     Parameters
     ----------
     kind : type or tuple of types
-        Allowed Python type(s) after TOML parsing; ``float`` also accepts integers.
+        Allowed Python type(s) after TOML parsing; ``float`` also accepts integers, ``int``
+        also integral floats (``N = 1e6``, ``d = 2.0``), which it turns into integers.
     default : object
         Value used when the key is absent; ``REQUIRED`` makes the key mandatory.
     low, high : float, optional
@@ -41,6 +42,9 @@ class Param:
     check : callable, optional
         ``check(value) -> str | None``: a further test; a returned string is the allowed
         range, reported in the error.
+    infinite : bool
+        Whether ``inf`` is allowed (e.g. the bath time tau: no bath); other numbers must
+        be finite.
     doc : str
         One line: meaning and units (shown by ``granular describe``).
     """
@@ -54,6 +58,7 @@ class Param:
     choices: tuple | None = None
     check: Callable[[Any], str | None] | None = None
     doc: str = ""
+    infinite: bool = False
 
     def allowed(self) -> str:
         """Words describing the allowed values."""
@@ -63,8 +68,13 @@ class Param:
         if self.low is not None or self.high is not None:
             lo = "-inf" if self.low is None else repr(self.low)
             hi = "inf" if self.high is None else repr(self.high)
+            closed = self.high is not None and not self.high_open or self.high is None and self.infinite
             text += (f" in {'(' if self.low_open or self.low is None else '['}{lo}, "
-                     f"{hi}{')' if self.high_open or self.high is None else ']'}")
+                     f"{hi}{']' if closed else ')'}")
+        elif self.infinite:
+            text += " (inf allowed)"
+        elif self.kind is float:
+            text = "a finite number"
         return text
 
     def validate(self, where: str, value: Any) -> Any:
@@ -82,6 +92,10 @@ class Param:
             if k is int and isinstance(value, int) and not isinstance(value, bool):
                 ok = True
                 break
+            if (k is int and float not in kinds and isinstance(value, float) and math.isfinite(value)
+                    and value.is_integer()):   # TOML writes 1e6 as a float
+                value, ok = int(value), True
+                break
             if k not in (int, float) and isinstance(value, k):
                 ok = True
                 break
@@ -90,8 +104,8 @@ class Param:
         if self.choices is not None and value not in self.choices:
             raise SceneError(f"{where} = {value!r}: must be {self.allowed()}")
         if isinstance(value, (int, float)) and not isinstance(value, bool):
-            if isinstance(value, float) and math.isnan(value):
-                raise SceneError(f"{where} = nan: must be {self.allowed()}")
+            if isinstance(value, float) and (math.isnan(value) or math.isinf(value) and not self.infinite):
+                raise SceneError(f"{where} = {value!r}: must be {self.allowed()}")
             bad = ((self.low is not None and (value < self.low or (self.low_open and value == self.low)))
                    or (self.high is not None and (value > self.high or (self.high_open and value == self.high))))
             if bad:
