@@ -96,7 +96,8 @@ class GillespieResult:
 
     ``f_hop``, ``f_time``: f_M(m) = fraction of boxes holding m particles, averaged per hop
     and per unit time (shape (N+1,)); ``stderr_hop``, ``stderr_time`` their block standard
-    errors over the chunks; ``chunk_hop``, ``chunk_time``: per-chunk averages (rows);
+    errors over the chunks (NaN where a chunk is shorter than N hops: see :func:`simulate`);
+    ``chunk_hop``, ``chunk_time``: per-chunk averages (rows);
     ``P0_trace``: P0 at the end of each chunk; ``snapshots``: occupancy histograms
     ``c[k]`` (boxes holding k) at chunk ends, when asked; ``time``: elapsed mean time.
     """
@@ -408,7 +409,10 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         Hops averaged over (>= chunks); ``burn_in * hops`` more are run first from
         independent uniform placement and discarded.
     chunks : int
-        Blocks of the run: each gives its own average, for the standard errors.
+        Blocks of the run: each gives its own average, for the standard errors. A chunk of
+        fewer than N hops ends before the particles have hopped once each on average, so the
+        chunks are correlated and no standard error can be had from them: the errors are
+        then NaN (run at least ``chunks * N`` hops).
     snapshots : bool
         Keep the occupancy histogram at every chunk end.
     rng : numpy Generator or int seed
@@ -486,6 +490,8 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     f_t = (rows_t * w[:, None]).sum(axis=0) / w.sum()
     se_h, se_t = _stderr(rows_h), _stderr(rows_t)
     f_h, f_t, se_h, se_t = (np.pad(a, (0, N + 1 - width)) for a in (f_h, f_t, se_h, se_t))
+    if per < N:     # correlated chunks: the error is unknown (simulate's docstring)
+        se_h, se_t = np.full(N + 1, np.nan), np.full(N + 1, np.nan)
     return GillespieResult(N, M, len(rows_h) * per, m, f_h, f_t, se_h, se_t, rows_h, rows_t,
                            np.array(trace), float(w.sum()), snaps)
 

@@ -22,6 +22,8 @@ mean-field law by detailed balance (``law = "mean_field"``) or the finite system
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 import boxes
@@ -95,6 +97,12 @@ def _law(scene, progress):
         res = boxes.simulate(p["rates"], N, M, p["hops"], beta=beta, burn_in=p["burn_in"],
                              rng=rng, progress=progress, sampler=p["sampler"])
         P, se = res.f(avg)
+        chunks = res.chunk_hop.shape[0]
+        if res.hops and np.isnan(se).all():
+            scene.warnings.append(
+                f"params.hops = {p['hops']}: {res.hops // chunks} hops in each of the {chunks} chunks, "
+                f"fewer than N = {N}: the chunks are correlated, so the standard errors are "
+                f"unknown (NaN) and the averages may not have converged; run at least {chunks * N} hops")
         return P, se
     progress.total, progress.label = 1.0, f"boxes {p['method']} N={N} M={M}"
     if p["method"] == "master":
@@ -140,14 +148,16 @@ def run(scene, progress):
         # exact and master laws: fit where P_m carries its relative precision
         keep = slice(None) if stochastic else slice(0, int(np.flatnonzero(P >= 1e-12 * P.max())[-1]) + 1)
         try:
-            r = boxes.fit(m[keep], P[keep], kind, stderr=se if stochastic else None)
+            known = stochastic and not np.isnan(se).all()
+            r = boxes.fit(m[keep], P[keep], kind, stderr=se if known else None)
         except ValueError as err:
             if not progress.stop:
                 raise
             # interrupted after too few chunks to fit: keep the other observables
             scene.warnings.append(f"alpha: not fitted, the run was interrupted too early ({err})")
         else:
-            out["alpha"] = {"value": r.alpha, "stderr": r.stderr["alpha"] if stochastic else 0.0,
+            out["alpha"] = {"value": r.alpha, "stderr": (r.stderr["alpha"] if known else math.nan)
+                            if stochastic else 0.0,
                             "form": kind, "beta": r.beta}
     return out
 
