@@ -123,9 +123,14 @@ def _sweep(args) -> int:
             return 2
         sweep = SW.load(args.sweep)
         out = args.out or Path(args.sweep).stem
-        summary = SW.run(sweep, out, workers=args.workers, scheduler=args.scheduler,
-                         dask=args.dask == "local", retry_failed=args.retry_failed,
-                         overwrite=args.overwrite, bar=_bar(args))
+        try:
+            summary = SW.run(sweep, out, workers=args.workers, scheduler=args.scheduler,
+                             dask=args.dask == "local", retry_failed=args.retry_failed,
+                             overwrite=args.overwrite, bar=_bar(args))
+        except OSError as err:   # the folder stopped taking files (a full disk)
+            print(f"granular: -o {str(out)!r}: cannot write a point: {err}; the points written "
+                  "are kept, rerun to go on", file=sys.stderr)
+            return 1
     except OutputError as err:
         print(f"granular: {err}", file=sys.stderr)
         return 2

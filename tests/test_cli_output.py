@@ -241,6 +241,25 @@ def test_a_disk_that_fills_during_the_run_loses_no_number(work, capsys, monkeypa
     assert "No space left on device" in lines[0] and "Traceback" not in captured.err
 
 
+def test_a_disk_that_fills_during_a_sweep_keeps_the_points_written(work, capsys, monkeypatch):
+    real, calls = S._write_json, []
+
+    def full_after_one(result, path):
+        calls.append(path)
+        if len(calls) > 1:
+            raise OSError(errno.ENOSPC, os.strerror(errno.ENOSPC), str(path))
+        return real(result, path)
+    monkeypatch.setattr(S, "_write_json", full_after_one)
+    (work / "more.toml").write_text(SWEEP.replace("r = [0.8, 1.0]", "r = [0.6, 0.7, 0.8]"))
+    assert cli.main(["sweep", "more.toml", "-o", "new", "--workers", "1", "-q"]) == 1
+    err = capsys.readouterr().err
+    lines = err.strip().splitlines()
+    assert len(lines) == 1 and "-o 'new': cannot write a point" in lines[0], err
+    assert "No space left on device" in lines[0] and "Traceback" not in err
+    monkeypatch.setattr(S, "_write_json", real)
+    assert SW.status(work / "new")["done"] == 1     # the point written before is whole
+
+
 def test_a_rerun_of_the_same_sweep_resumes_even_with_overwrite(work, capsys):
     before = tree(work / "sweep")
     for extra in ([], ["--overwrite"]):
