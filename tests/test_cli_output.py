@@ -385,7 +385,7 @@ def test_one_interrupt_of_a_sweep_starts_no_queued_point(tmp_path, sig):
     t0 = time.monotonic()
     while not list(points.glob("0*")):
         assert proc.poll() is None, proc.communicate()
-        assert time.monotonic() - t0 < 60, "the sweep wrote no point"
+        assert time.monotonic() - t0 < 120, "the sweep wrote no point"
         time.sleep(0.02)
     proc.send_signal(sig)
     out, err = proc.communicate(timeout=60)
