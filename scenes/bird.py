@@ -64,4 +64,5 @@ MODEL = Model(
     run=_run,
     time=particles.TIME,
     check=check,
+    plan=particles.plan("particles", 150.0, 1e7, d=lambda p: p["d"]),
 )

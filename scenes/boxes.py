@@ -30,7 +30,7 @@ import boxes
 from boxes.rates import RateError
 from langevin.expression import ExpressionError
 from scenes.scene import Model
-from scenes.spec import Param, SceneError
+from scenes.spec import Budget, Param, SceneError
 
 
 def _rates_check(value):
@@ -162,5 +162,17 @@ def run(scene, progress):
     return out
 
 
+def _plan(p, time, observe) -> Budget:
+    """Memory (~200 bytes per particle and ~100 per box: occupancies, classes, sums and the
+    rates' tables) and run time (gillespie: ~1e7 hops/s on one core)."""
+    memory = 200.0 * p["N"] + 100.0 * p["M"]
+    basis = f"params.N = {p['N']}, params.M = {p['M']} at ~200 bytes a particle and ~100 a box"
+    if p["method"] != "gillespie":
+        return Budget(memory, 0.0, basis)
+    hops = p["hops"] * (1.0 + p["burn_in"])
+    return Budget(memory, hops / 1e7, basis, f"params.hops = {p['hops']} (burn-in included: "
+                                             f"{hops:.3g}) at ~1e7 hops/s")
+
+
 MODEL = Model(name="boxes", doc=__doc__.splitlines()[0], params=PARAMS, observables=OBSERVABLES,
-              run=run, time=None, check=_check)
+              run=run, time=None, check=_check, plan=_plan)

@@ -21,7 +21,7 @@ from . import scene as S
 from .glossary import OBSERVABLES
 from .output import OutputError, check_folder, earlier_result
 from .progress import Progress
-from .spec import REQUIRED, SceneError
+from .spec import REQUIRED, SceneError, duration_words
 
 
 def default_scene() -> str:
@@ -46,6 +46,7 @@ def _run(args) -> int:
     except OutputError as err:
         print(f"granular: {err}", file=sys.stderr)
         return 2
+    _say_cost(scene)
     try:
         result = S.run(scene, Progress(1.0, label=scene.model, enabled=_bar(args)))
     except Exception as err:  # the partial result is still written
@@ -78,6 +79,15 @@ def _write(result, out, earlier):
     except OSError as err:
         print(f"granular: -o {str(out)!r}: cannot write the result: {err}", file=sys.stderr)
         return None
+
+
+def _say_cost(scene, at_least: float = 60.0) -> None:
+    """Tell a run's estimated length before it starts, where it is over ``at_least`` seconds."""
+    b = scene.budget
+    if b is not None and b.seconds > at_least:
+        print(f"granular: estimated run time {duration_words(b.seconds)} on one core "
+              f"({b.time_basis}); Ctrl-C or SIGTERM stops it with the work done kept",
+              file=sys.stderr)
 
 
 def _describe(args) -> int:

@@ -19,4 +19,5 @@ MODEL = Model(
     observables={k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
     run=_run,
     time=particles.TIME,
+    plan=particles.plan("rods", 100.0, None),
 )

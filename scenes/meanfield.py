@@ -22,7 +22,7 @@ from langevin.expression import ExpressionError
 from langevin.stats import block_means, scalar
 from meanfield import fokker_planck as fp
 from meanfield import forces, particles, stationary
-from scenes.spec import Param, SceneError
+from scenes.spec import Budget, Param, SceneError
 
 from .scene import Model
 
@@ -233,6 +233,21 @@ def _grid_results(grid, P, force, p, want, pdf_opts):
     return out
 
 
+def plan(p: dict, time: dict, observe: dict) -> Budget:
+    """Time step and sampling against the run's length; memory and run time (particles:
+    ~50 bytes a particle, ~2e6 particle-steps/s for the sorted sums on one core)."""
+    duration = time["duration"]
+    for key, value in (("params.dt", p["dt"]), ("time.sample_every", time["sample_every"])):
+        if value > duration:
+            raise SceneError(f"{key} = {value!r}: must not exceed time.duration = {duration!r}")
+    if p["method"] != "particles":
+        return Budget(8.0 * p["cells"] * 64, 0.0, f"params.cells = {p['cells']}")
+    steps = p["N"] * (time["burn_in"] + duration) / p["dt"]
+    return Budget(50.0 * p["N"] + 16.0 * p["force_bins"], steps / 2e6,
+                  f"params.N = {p['N']} particles at ~50 bytes each",
+                  f"{steps:.3g} particle-steps at ~2e6/s")
+
+
 MODEL = Model(
     name="meanfield",
     doc="mean-field Langevin velocities with a collision force g (section V): particles, "
@@ -242,4 +257,5 @@ MODEL = Model(
     run=_run,
     time=TIME,
     check=check,
+    plan=plan,
 )

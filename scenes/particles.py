@@ -5,7 +5,7 @@ from __future__ import annotations
 from langevin import observables as O
 from langevin.driver import chunk_steps, simulate
 
-from .spec import Param, SceneError
+from .spec import Budget, Param, SceneError
 
 TIME = {
     "burn_in": Param(float, 0.0, low=0, doc="time discarded before measuring"),
@@ -14,7 +14,8 @@ TIME = {
                           doc="time between samples of the state (default: duration/2000, at least one step)"),
 }
 
-_PARTICLES = Param(int, 1000, low=2, doc="particles tracked (a subset, evenly spaced in label)")
+_PARTICLES = Param(int, None, low=2, doc="particles tracked, evenly spaced in label (default min(N, 1000); at most N)")
+TRACKED = 1000
 
 OBSERVABLES = {
     "T_g": {},
@@ -40,16 +41,46 @@ OBSERVABLES = {
 }
 
 
-def sample_every(scene, dt: float | None) -> float:
+def sample_every(time: dict, dt: float | None) -> float:
     """The sampling interval: as given, else duration/2000 (at least one step)."""
-    given = scene.time["sample_every"]
-    every = given if given is not None else scene.time["duration"] / 2000
-    if dt is not None:
-        every = max(every, dt)
-    if every > scene.time["duration"]:
-        raise SceneError(f"time.sample_every = {every!r}: must not exceed time.duration = "
-                         f"{scene.time['duration']!r}")
-    return every
+    given = time["sample_every"]
+    every = given if given is not None else time["duration"] / 2000
+    return every if dt is None else max(every, dt)
+
+
+def plan(unit: str, bytes_per_particle: float, steps_per_second: float | None, d=lambda p: 1):
+    """A ``plan(params, time, observe)`` for a particle model (see :class:`scenes.scene.Model`):
+    refuses a time step or a sampling interval longer than the run and a tracked subset larger
+    than N; estimates memory from ``bytes_per_particle`` (state and kernels, measured with
+    tracemalloc, rounded up) plus the recorded trajectories, and the run time from
+    ``steps_per_second`` particle-steps per second (None: event driven, no estimate)."""
+    def check(params, time, observe):
+        N, dt, duration = params["N"], params.get("dt"), time["duration"]
+        if dt is not None and dt > duration:
+            raise SceneError(f"time.duration = {duration!r}: must be >= params.dt = {dt!r} "
+                             "(at least one step)")
+        every = sample_every(time, dt)
+        if every > duration:
+            raise SceneError(f"time.sample_every = {every!r}: must not exceed time.duration = "
+                             f"{duration!r}")
+        tracked = 0
+        for name in ("msd", "D", "vacf"):
+            if name in observe:
+                n = observe[name]["particles"]
+                if n is not None and n > N:
+                    raise SceneError(f"observe.{name}.particles = {n}: must be <= params.N = {N}")
+                tracked = max(tracked, min(N, TRACKED) if n is None else n)
+        samples = duration / every
+        memory = N * bytes_per_particle + tracked * samples * 16.0 * d(params)
+        basis = f"params.N = {N} {unit} at ~{bytes_per_particle:g} bytes each"
+        if tracked:
+            basis += f", {tracked} tracked over {samples:.3g} samples"
+        if not (steps_per_second and dt is not None):
+            return Budget(memory, 0.0, basis)
+        steps = N * (time["burn_in"] + duration) / dt
+        return Budget(memory, steps / steps_per_second, basis,
+                      f"{steps:.3g} particle-steps at ~{steps_per_second:.2g}/s")
+    return check
 
 
 def run(scene, progress, sim, extra=None):
@@ -59,7 +90,7 @@ def run(scene, progress, sim, extra=None):
     (e.g. the spatial ones); an observer's ``result()`` gives its observable.
     """
     obs = scene.observe
-    every = sample_every(scene, sim.dt)
+    every = sample_every(scene.time, sim.dt)
     if sim.dt is None:          # event driven: a 'step' is one sampling interval
         sim.dt = every
     n_steps = chunk_steps(sim, every)          # the run loop makes chunks of this many steps
@@ -76,7 +107,7 @@ def run(scene, progress, sim, extra=None):
     traj = [obs[k] for k in ("msd", "D", "vacf") if k in obs]
     if traj:
         observers["_trajectories"] = O.Trajectories(
-            sim.N, max(t["particles"] for t in traj),
+            sim.N, max(min(sim.N, TRACKED) if t["particles"] is None else t["particles"] for t in traj),
             want_x="msd" in obs or "D" in obs, want_v="vacf" in obs)
     if "energy_series" in obs:
         observers["energy_series"] = O.EnergySeries()

@@ -21,4 +21,5 @@ MODEL = Model(
     run=_run,
     time=particles.TIME,
     check=check,
+    plan=particles.plan("rods", 100.0, 5e7),
 )

@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .progress import Progress
-from .spec import Param, SceneError, validate_table
+from .spec import Budget, Param, SceneError, refuse_beyond_memory, validate_table
 
 try:  # Python >= 3.11
     import tomllib
@@ -57,6 +57,10 @@ class Model:
     run: Callable[["Scene", Progress], dict[str, Any]]
     time: dict[str, Param] | None = None
     check: Callable[[dict[str, Any]], None] | None = None
+    #: ``plan(params, time, observe) -> Budget``: checks across the tables (a time step
+    #: against the duration, a subset against N) and the estimated memory and run time;
+    #: :func:`load` refuses a scene whose memory would not fit this machine
+    plan: Callable[[dict, dict, dict], Budget] | None = None
 
 
 @dataclass
@@ -71,6 +75,8 @@ class Scene:
     source: dict[str, Any] = field(default_factory=dict)
     #: notes a model adds while running (e.g. a step size too coarse for an observable)
     warnings: list[str] = field(default_factory=list)
+    #: the model's estimate of memory and run time (None: no estimate)
+    budget: Budget | None = None
 
     def seed_sequence(self) -> np.random.SeedSequence:
         """The root of this run's random streams (numpy SeedSequence of ``seed``)."""
@@ -133,8 +139,6 @@ def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
     seed = Param(int, 0, low=0, doc="root seed of the run's random streams").validate(
         "seed", source.get("seed", 0))
     params = validate_table("params", source.get("params", {}), spec.params)
-    if spec.check is not None:
-        spec.check(params)
     if spec.time is None:
         if "time" in source:
             raise SceneError(f"time: model {spec.name!r} takes no [time] table")
@@ -157,7 +161,13 @@ def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
     if not observe:
         raise SceneError("observe: no observable asked for; allowed: "
                          + ", ".join(sorted(spec.observables)))
-    return Scene(spec.name, seed, params, times, observe, source)
+    budget = None
+    if spec.plan is not None:     # before the model's own check, which may allocate per particle
+        budget = spec.plan(params, times, observe)
+        refuse_beyond_memory(budget)
+    if spec.check is not None:
+        spec.check(params)
+    return Scene(spec.name, seed, params, times, observe, source, budget=budget)
 
 
 def version() -> str:

@@ -7,6 +7,7 @@ value given and what is allowed.
 from __future__ import annotations
 
 import math
+import os
 from dataclasses import dataclass
 from typing import Any, Callable
 
@@ -140,3 +141,48 @@ def validate_table(where: str, table: Any, spec: dict[str, Param]) -> dict[str, 
 def positive(kind=float, default=REQUIRED, doc="") -> Param:
     """A strictly positive number."""
     return Param(kind, default, low=0, low_open=True, doc=doc)
+
+
+@dataclass(frozen=True)
+class Budget:
+    """What a scene will cost, estimated before it runs (a model's ``plan``).
+
+    ``memory`` (bytes, peak) and ``seconds`` (one core; 0 where there is no estimate);
+    ``basis`` and ``time_basis`` name the keys and per-unit figures each comes from, e.g.
+    ``"params.N = 200 rods at ~100 bytes each"``.
+    """
+
+    memory: float
+    seconds: float
+    basis: str
+    time_basis: str = ""
+
+
+def physical_memory() -> float:
+    """Bytes of memory of this machine."""
+    return float(os.sysconf("SC_PAGE_SIZE") * os.sysconf("SC_PHYS_PAGES"))
+
+
+def size(n_bytes: float) -> str:
+    """``n_bytes`` in words: '3.1 GB'."""
+    for unit, scale in (("TB", 1e12), ("GB", 1e9), ("MB", 1e6)):
+        if n_bytes >= scale:
+            return f"{n_bytes / scale:.3g} {unit}"
+    return f"{n_bytes / 1e3:.3g} kB"
+
+
+def duration_words(seconds: float) -> str:
+    """``seconds`` in words: '2.5 h'."""
+    for unit, scale in (("days", 86400.0), ("h", 3600.0), ("min", 60.0)):
+        if seconds >= scale:
+            return f"{seconds / scale:.3g} {unit}"
+    return f"{seconds:.3g} s"
+
+
+def refuse_beyond_memory(budget: Budget, fraction: float = 0.8) -> None:
+    """Raise :class:`SceneError` where ``budget`` needs more than ``fraction`` of this
+    machine's memory."""
+    have = physical_memory()
+    if budget.memory > fraction * have:
+        raise SceneError(f"{budget.basis}: the run needs about {size(budget.memory)} of memory, "
+                         f"more than {fraction:.0%} of this machine's {size(have)}")

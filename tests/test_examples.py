@@ -50,7 +50,7 @@ def test_example_sweep_validates(name):
 # the reduced size of each example: {section: {key: value}} laid over the file's tables
 SMALL = {
     "ring_homogeneous.toml": {"time": {"burn_in": 2.0, "duration": 20.0}},
-    "free_particles.toml": {"params": {"N": 500},
+    "free_particles.toml": {"params": {"N": 2000},   # msd, D, vacf track 2000
                             "observe": {"T_g": True}},
     "cooling.toml": {"params": {"N": 2000}, "time": {"duration": 100.0}},
     "kadanoff.toml": {"time": {"burn_in": 2.0, "duration": 20.0}},
