@@ -393,6 +393,10 @@ class Hopper:
         return acc[:, 0] + c * H, acc[:, 1] + c * ((T - acc[:, 2]) + (Tl - acc[:, 3])), H, T + Tl
 
 
+#: hops per kernel call: about 0.4 s at 1e7 hops/s, the longest an interrupt waits
+SLICE = 1 << 22
+
+
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
              burn_in: float = 0.1, chunks: int = 64, snapshots: bool = False,
              rng: np.random.Generator | int | None = None, progress=None,
@@ -456,43 +460,55 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         progress.total = float(n_burn + hops)
         progress.label = f"boxes gillespie N={N} M={M}"
     done = 0
-    while done < n_burn:
-        if progress is not None and progress.stop:
-            nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
-            return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
-        run.start()
-        step = min(n_burn - done, max(hops // chunks, 1))
-        run.advance(step)
-        done += step
-        if progress is not None:
-            progress.update(done)
+
+    def advance(todo: int, restart: bool = False) -> bool:
+        """Run ``todo`` hops in slices of at most SLICE (each a block of its own with
+        ``restart``), so that an interrupt is seen within about a second; False if it came first."""
+        nonlocal done
+        while todo > 0:
+            if progress is not None and progress.stop:
+                return False
+            step = min(todo, SLICE)
+            if restart:
+                run.start()
+            run.advance(step)
+            todo -= step
+            done += step
+            if progress is not None:
+                progress.update(done)
+        return True
+
+    if not advance(n_burn, restart=True):
+        nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
+        return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
     per = hops // chunks
-    rows_h, rows_t, trace, snaps, durations = [], [], [], [], []
+    rows_h, rows_t, trace, snaps, counts, durations = [], [], [], [], [], []
     for j in range(chunks):
         run.start()
-        run.advance(per + (1 if j < hops % chunks else 0))
+        whole = advance(per + (1 if j < hops % chunks else 0))
         acc_h, acc_t, H, T = run.averages()
+        if H == 0:
+            break
         rows_h.append(acc_h / (H * M))
         rows_t.append(acc_t / (T * M))
+        counts.append(H)
         durations.append(T)
         trace.append(c[0] / M)
         if snapshots:
             snaps.append(c.copy())
-        if progress is not None:
-            progress.update(n_burn + (j + 1) * per)
-            if progress.stop:
-                break
+        if not whole or (progress is not None and progress.stop):
+            break
     width = max(r.size for r in rows_h)
     rows_h = np.array([np.pad(r, (0, width - r.size)) for r in rows_h])
     rows_t = np.array([np.pad(r, (0, width - r.size)) for r in rows_t])
-    w = np.array(durations)
-    f_h = rows_h.mean(axis=0)
+    h, w = np.array(counts), np.array(durations)
+    f_h = (rows_h * h[:, None]).sum(axis=0) / h.sum()   # a chunk cut by an interrupt weighs less
     f_t = (rows_t * w[:, None]).sum(axis=0) / w.sum()
     se_h, se_t = _stderr(rows_h), _stderr(rows_t)
     f_h, f_t, se_h, se_t = (np.pad(a, (0, N + 1 - width)) for a in (f_h, f_t, se_h, se_t))
     if per < N:     # correlated chunks: the error is unknown (simulate's docstring)
         se_h, se_t = np.full(N + 1, np.nan), np.full(N + 1, np.nan)
-    return GillespieResult(N, M, len(rows_h) * per, m, f_h, f_t, se_h, se_t, rows_h, rows_t,
+    return GillespieResult(N, M, int(h.sum()), m, f_h, f_t, se_h, se_t, rows_h, rows_t,
                            np.array(trace), float(w.sum()), snaps)
 
 
