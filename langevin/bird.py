@@ -79,7 +79,15 @@ def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T
     if kernel != "hard_sphere":
         need(tau_c >= dt, "tau_c", tau_c,
              f">= dt = {dt!r} (p = dt/tau_c is the collision probability of a step)")
+        reach = 0.5 * L * math.sqrt(d)          # the farthest minimum image
+        need(l <= 0.5 * L or l >= reach, "l", l,
+             f"<= L/2 = {0.5 * L:.6g} (the range fits the torus) or >= L sqrt(d)/2 = "
+             f"{reach:.6g} (every particle a candidate: the Boltzmann limit); between them "
+             "the range wraps around the torus and is no ball")
     else:
+        need(l <= 0.5 * L or l >= L, "l", l,
+             f"<= L/2 = {0.5 * L:.6g} or >= L = {L:.6g} (one cell: every pair a candidate); "
+             "between them the one cell would be L wide, not l")
         n = cells_per_side(kernel, d, N, L, l)
         need(n ** d <= MAX_CELLS_PER_PARTICLE * N + 1000, "l", l,
              f">= L/{int((MAX_CELLS_PER_PARTICLE * N + 1000) ** (1 / d))} for hard_sphere "

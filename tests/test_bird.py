@@ -42,9 +42,11 @@ def test_kernel_matches_numpy_reference(kernel, d):
 
 
 def test_candidates_are_all_within_l_minimum_image():
-    """Cell-list candidates = brute-force minimum-image set, also for l > L/2 (one cell)."""
+    """Cell-list candidates = brute-force minimum-image set, also for l >= L sqrt(d)/2 (one
+    cell, every particle a candidate; L/2 < l < L sqrt(d)/2 is refused)."""
     rng = np.random.default_rng(3)
-    for d, N, L, l in ((1, 50, 10.0, 0.7), (2, 80, 6.0, 1.1), (3, 90, 4.0, 0.9), (2, 30, 3.0, 2.0)):
+    for d, N, L, l in ((1, 50, 10.0, 0.7), (2, 80, 6.0, 1.1), (3, 90, 4.0, 0.9), (2, 30, 3.0, 2.2),
+                       (1, 20, 3.0, 2.0)):
         x = rng.random((N, d)) * L + rng.integers(-3, 3, (N, d)) * L  # unwrapped
         sim = make(d=d, N=N, L=L, l=l)
         nc = sim.nc
