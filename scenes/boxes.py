@@ -50,7 +50,7 @@ PARAMS = {
     "N": Param(int, 300, low=1, doc="number of particles"),
     "M": Param(int, 100, low=1, doc="number of boxes"),
     "rates": Param((str, dict), "biased", check=_rates_check,
-                   doc="rate model: unbiased, biased, power, or { W_in, W_out } sympy strings in m, P0, N, M"),
+                   doc="rate model: unbiased, biased, power, or { W_in, W_out } expressions in m, P0, N, M"),
     "beta": Param(float, 0.5, low=0.0, doc="exponent of the power model's rates m^beta"),
     "method": Param(str, "exact", choices=("gillespie", "master", "exact"), doc="how the law is found"),
     "hops": Param(int, 10_000_000, low=64, doc="gillespie: hops averaged over"),

@@ -35,7 +35,7 @@ def _check_g(value):
     except ExpressionError as err:   # names the key and the text
         raise SceneError(f"params.{err}") from None
     except ValueError as err:
-        return f"must be 'linear', 'two_regime' or a sympy expression in u ({err})"
+        return f"must be 'linear', 'two_regime' or an expression in u ({err})"
     return None
 
 
@@ -45,7 +45,7 @@ PARAMS = {
     "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
     "dt": Param(float, 0.01, low=0, low_open=True, doc="time step (particles, fokker_planck)"),
     "g": Param(str, "linear", check=_check_g,
-               doc="collision force: 'linear', 'two_regime' or a sympy expression in u"),
+               doc="collision force: 'linear', 'two_regime' or an expression in u"),
     "gamma": Param(float, 1.0, low=0, doc="linear force g = -gamma u"),
     "tau_c": Param(float, 0.1, low=0, low_open=True, doc="two-regime: g = -u/tau_c for |u| < u_c"),
     "beta_prime": Param(float, 0.0, low=0, high=1, doc="two-regime: |g| ~ |u|^beta_prime for |u| >= u_c"),
