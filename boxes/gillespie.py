@@ -478,9 +478,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
                 progress.update(done)
         return True
 
-    if not advance(n_burn, restart=True):
-        nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
-        return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
+    advance(n_burn, restart=True)   # if interrupted, the first chunk below runs no hop
     per = hops // chunks
     rows_h, rows_t, trace, snaps, counts, durations = [], [], [], [], [], []
     for j in range(chunks):
@@ -498,6 +496,9 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
             snaps.append(c.copy())
         if not whole or (progress is not None and progress.stop):
             break
+    if not rows_h:   # interrupted in the burn-in, or at its very end: nothing measured
+        nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
+        return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
     width = max(r.size for r in rows_h)
     rows_h = np.array([np.pad(r, (0, width - r.size)) for r in rows_h])
     rows_t = np.array([np.pad(r, (0, width - r.size)) for r in rows_t])
