@@ -38,8 +38,8 @@ from langevin import spatial as S  # noqa: E402
 from langevin.bird import Bird, maxwell_limit, step_reference  # noqa: E402
 from langevin.boltzmann import stationary_pdf  # noqa: E402
 from langevin.observables import VelocityPdf  # noqa: E402
+from langevin.plotting import save, subplots  # noqa: E402
 from langevin.stats import scalar  # noqa: E402
-from scenes.output import pyplot, save  # noqa: E402
 
 RANGE = {1: 0.4, 2: 0.63, 3: 0.8}
 
@@ -295,8 +295,7 @@ def boltzmann_plot(legs, path):
     """PNG: (a) errors along the limit against CPU time (log-log; a pdf distance within 2
     standard errors of 0 is drawn as its 2-sigma upper bound, a triangle); (b) T_g - T* and
     (c) the pdf distance against the number of candidates N pi l^2/L^2, every leg."""
-    plt = pyplot()
-    fig, (ax, bx, cx) = plt.subplots(1, 3, figsize=(15, 4.4))
+    fig, (ax, bx, cx) = subplots(1, 3, figsize=(15, 4.4))
     rs = legs["path"]
     cpu = np.array([r["cpu_s"] for r in rs])
     ax.errorbar(cpu, [abs(r["T_err"]) for r in rs], [r["T_g_stderr"] for r in rs], fmt="o-",

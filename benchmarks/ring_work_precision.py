@@ -23,7 +23,7 @@ from pathlib import Path
 import numpy as np
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 HERE = Path(__file__).parent
 SCHEMES = {"strang + exact OU (this toolkit)": ("strang", "exact"),
@@ -87,8 +87,7 @@ def main(argv=None):
 
 
 def _plot(out, path):
-    plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4))
+    fig, axes = subplots(1, 2, figsize=(10, 4))
     for label, s in out["schemes"].items():
         rows = s["rows"]
         wall = [r["wall_s"] for r in rows]

@@ -10,7 +10,7 @@ from __future__ import annotations
 import numpy as np
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import weighted_slope
@@ -42,8 +42,7 @@ def run(size, out):
 
 
 def _plot(Ns, E, W, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = subplots(figsize=(5, 4))
     ax.errorbar(Ns, E[:, 0], E[:, 1], fmt="o-", ms=4, label="E (kinetic energy per particle)")
     ax.errorbar(Ns, W[:, 0], W[:, 1], fmt="s-", ms=4, label="W (dissipated power per particle)")
     ax.set_yscale("log")

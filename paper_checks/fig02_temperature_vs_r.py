@@ -3,7 +3,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import SIZES, TAUS, grid
@@ -34,8 +34,7 @@ def run(size, out):
 
 
 def _plot(g, rs, path):
-    plt = pyplot()
-    fig, axes = plt.subplots(1, 2, figsize=(9, 3.8))
+    fig, axes = subplots(1, 2, figsize=(9, 3.8))
     for tau in TAUS:
         for ax, name in zip(axes, ("T_g", "W")):
             shown = [r for r in rs if name == "T_g" or r < 1]   # W = 0 exactly at r = 1

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import DT, grid
@@ -40,8 +40,7 @@ def run(size, out):
 
 
 def _plot(points, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = subplots(figsize=(5, 4))
     for tau in sorted({p[0] for p in points}):
         sel = np.array([p[1:] for p in points if p[0] == tau])
         ax.errorbar(sel[:, 0], sel[:, 1], sel[:, 2], fmt="o", ms=4, label=f"tau = {tau}")

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import ring
@@ -46,8 +46,7 @@ def run(size, out):
 
 
 def _plot(profiles, path):
-    plt = pyplot()
-    fig, axes = plt.subplots(2, 1, figsize=(6, 5), sharex=True)
+    fig, axes = subplots(2, 1, figsize=(6, 5), sharex=True)
     for ax, (name, (x, rho)) in zip(axes, profiles.items()):
         ax.step(x, rho * 4, where="mid")
         ax.axhline(4, ls="--", color="k", lw=1)

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from langevin.plotting import save, subplots
 from langevin.spatial import fit_d2
-from scenes.output import pyplot, save
 
 from . import Check, Row
 from ._ring import CORRELATION, d2_with_systematic, ring, tolerance
@@ -46,8 +46,7 @@ def run(size, out):
 
 
 def _plot(curves, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = subplots(figsize=(5.5, 4))
     for name, (r, ci) in curves.items():
         ax.errorbar(ci["R"], ci["C"], ci["stderr"], fmt="o", ms=3, label=f"r = {r}: d2 = {ci['d2']:.2f}")
         ax.plot(ci["R"], ci["fit"], "k-", lw=0.8)

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import SIZES, TAUS, grid, tolerance
@@ -37,8 +37,7 @@ def run(size, out):
 
 
 def _plot(g, rs, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = subplots(figsize=(5, 4))
     for tau in TAUS:
         y = np.array([g[tau, r]["d2"] for r in rs])
         ax.errorbar(rs, y[:, 0], np.hypot(y[:, 1], y[:, 2]), marker="o", ms=3, capsize=2,

@@ -15,7 +15,7 @@ import math
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import SIZES, TAUS, grid
@@ -57,8 +57,7 @@ def _single_configuration_sd(N, M, samples=4000):
 
 
 def _plot(g, rs, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5, 4))
+    fig, ax = subplots(figsize=(5, 4))
     for tau in TAUS:
         y = np.array([g[tau, r]["entropy"] for r in rs])
         ax.errorbar(rs, y[:, 0], y[:, 1], marker="o", ms=3, label=f"tau = {tau}")

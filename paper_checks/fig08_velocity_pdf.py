@@ -12,8 +12,8 @@ import math
 import numpy as np
 
 from langevin import Ring
+from langevin.plotting import save, subplots
 from langevin.stats import block_means
-from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -52,8 +52,7 @@ def run(size, out):
 
 
 def _plot(pdfs, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = subplots(figsize=(5.5, 4))
     edges = np.linspace(-6, 6, 61)
     c = 0.5 * (edges[1:] + edges[:-1])
     for (name, u), marker in zip(pdfs.items(), ("x", "+")):

@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs, slope_with_systematic, tolerance
@@ -38,8 +38,7 @@ def run(size, out):
 
 
 def _plot(b, c, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = subplots(figsize=(5.5, 4))
     h, cl = b["homogeneous"], b["clustered"]
     ax.errorbar(h["m"], h["f"], h["f_err"], fmt="x", label="tau = 0.01, r = 0.99")
     ax.plot(h["m"], h["binomial"], "-", lw=1, label="Poisson/binomial, lambda = 3")

@@ -15,7 +15,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs, slope_with_systematic, tolerance
@@ -51,8 +51,7 @@ def run(size, out):
 
 
 def _plot(b, beta, path):
-    plt = pyplot()
-    fig, ax = plt.subplots(figsize=(5.5, 4))
+    fig, ax = subplots(figsize=(5.5, 4))
     h, c = b["homogeneous"], b["clustered"]
     ax.errorbar(h["Tm"], h["T"], h["T_err"], fmt="x", label="tau = 0.01, r = 0.99 (unbiased)")
     ok = (c["Tm"] >= 2) & np.isfinite(c["T_paper"]) & (c["T_paper"] > 0)

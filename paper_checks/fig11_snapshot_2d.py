@@ -3,7 +3,7 @@ tau = 100, r = 0.01)."""
 from __future__ import annotations
 
 import scenes
-from langevin.spatial import plot_snapshot
+from langevin.plotting import plot_snapshot
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene

@@ -3,7 +3,7 @@ homogeneous (tau = 0.01, r = 0.99: d2 = 1); N = 2000, tau_c = 0.5, l = 0.4."""
 from __future__ import annotations
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 
@@ -22,10 +22,8 @@ def bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, samples, observe, seed
 
 def correlation_check(name, title, d, N, tau_c, l, paper_d2, size, out, burn_in, duration, R_max):
     """Run both regimes, fit d2 over the range detected above l, plot C(R)."""
-    plt = pyplot()
-
     check = Check(name, title, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for (regime, tau, r), d2_paper in zip(REGIMES, paper_d2):
         res = scenes.run(bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, 50, {
             "correlation_integral": {"R_min": 0.01, "R_max": R_max, "points": 30}}))

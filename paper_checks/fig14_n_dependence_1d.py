@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._sweep import run_axis
@@ -17,8 +17,6 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
     """Run each N (as a sweep); the check: the two largest N agree within 4 combined standard errors
     (tau_c* is compared with the imposed tau_c = 0.5: paper, tau_c* >= tau_c). d2 is fitted
     over the same stated range R in [l, 8 l] at every N."""
-    plt = pyplot()
-
     check = Check(name, title, size)
     rows = {"T_g": [], "d2": [], "collision_rate": [], "tau_c_measured": []}
     scene = bird_scene(d, Ns[0], 100.0, 0.5, 0.5, l, burn_in, duration, 100, {
@@ -45,7 +43,7 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
         check.notes = ("no verdict on N-independence at this size: at these N and run lengths "
                        "the differences (finite size, settling of the clusters) still reach ~4 se; "
                        "see the full size")
-    fig, axes = plt.subplots(1, 3, figsize=(10, 3.2))
+    fig, axes = subplots(1, 3, figsize=(10, 3.2))
     for ax, k in zip(axes, ("T_g", "d2", "collision_rate")):
         ax.errorbar(Ns, [x[0] for x in rows[k]], [x[1] for x in rows[k]], fmt="o-", ms=4)
         ax.set_xscale("log")

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._sweep import run_axis
@@ -17,8 +17,6 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
     """One run per r (as a sweep). Verdicts on the trends the paper states or shows: from the largest to
     the smallest r, tau_c* - tau_c shrinks, and T_g and d2 fall (each by > 4 combined se).
     d2 over the stated range [l, 8 l]; D from the MSD (reported; long lags need the full size)."""
-    plt = pyplot()
-
     check = Check(name, title, size)
     keys = ("T_g", "d2", "collision_rate", "tau_c_measured", "D")
     vals = {k: [] for k in keys}
@@ -42,7 +40,7 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
         diff, se = b - a, math.hypot(sa, sb)
         check.rows.append(Row(f"{k}(r={rs[hi]}) - {k}(r={rs[lo]})", diff, se, f"> 0 ({words})",
                               diff > 4 * se, "> 4 se"))
-    fig, axes = plt.subplots(1, 4, figsize=(12, 3.2))
+    fig, axes = subplots(1, 4, figsize=(12, 3.2))
     for ax, k in zip(axes, ("T_g", "d2", "collision_rate", "D")):
         ax.errorbar(rs, [v[0] for v in vals[k]], [v[1] for v in vals[k]], fmt="o-", ms=4)
         ax.set_xlabel("r")

@@ -7,7 +7,7 @@ import math
 import numpy as np
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -18,10 +18,8 @@ TITLE = "Velocity pdfs of the Bird process in 1D (Fig. 18)"
 def pdf_check(name, title, d, N, tau_c, l, size, out, burn_in, duration):
     """Both regimes: the Sonine coefficient a2 (0 for a Gaussian; exactly -2/(N d + 2) for
     N independent Gaussian velocities) and the rescaled pdf P(v/sigma) on a log scale."""
-    plt = pyplot()
-
     check = Check(name, title, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for regime, tau, r in (("Gaussian", 0.01, 0.99), ("non-Gaussian", 100.0, 0.5)):
         res = scenes.run(bird_scene(d, N, tau, r, tau_c, l, burn_in, duration, 200, {
             "a2": True, "velocity_pdf": {"bins": 81, "v_max": 8.0}}))["observables"]

@@ -8,7 +8,7 @@ import math
 import numpy as np
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -17,8 +17,6 @@ TITLE = "Velocity pdfs at fixed local density, Bird 2D (Fig. 20)"
 
 
 def run(size, out):
-    plt = pyplot()
-
     N, burn, dur = (600, 150.0, 30.0) if size == "quick" else (10000, 300.0, 300.0)
     R = 1.0
     res = scenes.run(bird_scene(2, N, 100.0, 0.5, 0.05, 0.22, burn, dur, 100, {
@@ -31,7 +29,7 @@ def run(size, out):
     check.rows.append(Row("a2, all particles", a2_all, se, "> 0 (non-Gaussian)",
                           a2_all > 4 * se, "> 4 se"))
     rp = res["velocity_pdf_at_density"]
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for m in (1, 5):
         a2 = rp[f"a2_m{m}"]
         check.rows.append(Row(f"a2 per component, m = {m} within R = {R}", a2, None,

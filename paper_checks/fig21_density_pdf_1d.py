@@ -39,7 +39,7 @@ from langevin import spatial as S
 from langevin.bird import Bird
 from langevin.driver import chunk_steps, simulate
 from langevin.observables import granular_temperature
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 from scenes.progress import silent
 
 from . import Check, Row
@@ -125,13 +125,11 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
     4 x (stderr (+) fit-range systematic: the largest change when the fit drops m = 1 or
     the upper third of its m). ``fit_why``: why this size does not judge the form and
     the exponents (None: it does)."""
-    plt = pyplot()
-
     check = Check(name, title, size)
     runs = box_runs(d, N, tau_c, l, M, burn_in, duration, samples)
     L = float(N) ** (1.0 / d)
     notes = []
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     tau, r, obs = runs["homogeneous"]
     f = obs["density_pdf"]
     ok = f["stderr"] > 0

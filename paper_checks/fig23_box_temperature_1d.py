@@ -20,7 +20,7 @@ import math
 
 import numpy as np
 
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import slope_with_systematic, tolerance
@@ -46,11 +46,9 @@ def temperature_check(name, title, d, N, tau_c, l, M, gamma_paper, size, out, bu
     (-gamma) about zero, judged with 4 x (stderr (+) fit-range systematic), and about the
     box mean, not judged. m enters a fit when its boxes were seen >= MIN_BOXES times.
     ``fit_why``: why this size does not judge the clustered slope (None: it does)."""
-    plt = pyplot()
-
     check = Check(name, title, size)
     runs = box_runs(d, N, tau_c, l, M, burn_in, duration, samples)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     check.notes = (f"m with boxes seen >= {MIN_BOXES} times; about zero: (1/m) sum v^2 (eq. "
                    f"numerica's variance); about the box mean: the paper's printed formula, "
                    f"unbiased by m/(m-1)")

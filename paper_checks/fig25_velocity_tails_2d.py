@@ -9,7 +9,7 @@ import math
 import numpy as np
 
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene
@@ -33,10 +33,8 @@ def tail_fit(u, pdf, se, k, u_min):
 
 
 def run(size, out):
-    plt = pyplot()
-
     check = Check("fig25_velocity_tails_2d", TITLE, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for name, tau, r, tau_c, l, k_paper, b_paper in CASES:
         N = {"quick": 800, "full": 3000 if name == "b" else 10000}[size]
         burn, dur = (100.0, 30.0) if size == "quick" else (300.0, 1000.0)

@@ -7,7 +7,7 @@ import numpy as np
 
 import boxes
 from boxes import symbolic
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 
@@ -39,12 +39,10 @@ def three_methods(check, ax, rates, N, M, hops, seed, beta=None, form="biased", 
 
 
 def run(size, out):
-    plt = pyplot()
-
     N, M = 300, 100
     hops = 2_000_000 if size == "quick" else 200_000_000
     check = Check("sec4_biased", TITLE, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     law, a_exact, a_master, g, sim = three_methods(check, ax, "biased", N, M, hops, seed=4)
     tol = "paper quotes 0.14: +-0.01 (one unit of its last digit)"
     check.rows.append(Row("alpha, exact law (N=300, M->inf)", a_exact, 0.0, 0.14,

@@ -7,7 +7,7 @@ import numpy as np
 
 import boxes
 import scenes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 
@@ -22,12 +22,10 @@ def _scene(M, tau, r, N, duration):
 
 
 def run(size, out):
-    plt = pyplot()
-
     N, M, R = 300, 100, 10
     duration = 50.0 if size == "quick" else 5000.0
     check = Check("sec4_coarse_particles", TITLE, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for (tau, r), style in (((0.01, 0.99), "o"), ((100.0, 0.7), "s")):
         small = scenes.run(_scene(R * M, tau, r, N, duration))["observables"]["density_pdf"]
         big = scenes.run(_scene(M, tau, r, N, duration))["observables"]["density_pdf"]

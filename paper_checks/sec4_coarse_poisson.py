@@ -7,7 +7,7 @@ import numpy as np
 
 import boxes
 from boxes import coarse
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 
@@ -15,12 +15,10 @@ TITLE = "Coarse-graining the geometric law to Poisson (sec. IV, eq. poisson)"
 
 
 def run(size, out):
-    plt = pyplot()
-
     lam_star, n = 3.0, 60
     Rs = (10, 100, 1000) if size == "quick" else (10, 100, 1000, 10000, 100000)
     check = Check("sec4_coarse_poisson", TITLE, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     tv = []
     for R in Rs:
         d = coarse.geometric_to_poisson(lam_star, R, n)

@@ -5,7 +5,7 @@ beside the biased model's own law at lambda = 3."""
 from __future__ import annotations
 
 import boxes
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs, tolerance
@@ -21,8 +21,6 @@ def _window_fit(m, f, se, lo, hi):
 
 
 def run(size, out):
-    plt = pyplot()
-
     N, M = 300, 100
     f = box_runs(size)["clustered"]  # the run of Fig. 9 (duration 2000 quick, 40000 full)
     m, se = f["m"].astype(float), f["f_err"]
@@ -44,7 +42,7 @@ def run(size, out):
     fp = boxes.fit(m, f["f"], "power", stderr=se)
     check.rows.append(Row("beta, ring f_M fitted by A e^-alpha m / m^beta", fp.beta, fp.stderr["beta"], 1.0,
                           None, "paper: 1/m (eq. inel); no error given"))
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     ok = f["f"] > 0
     ax.errorbar(m[ok], f["f"][ok], yerr=se[ok], fmt="o", ms=3, capsize=1.5,
                 label="ring tau=100, r=0.7")

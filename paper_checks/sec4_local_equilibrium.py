@@ -11,7 +11,7 @@ import numpy as np
 from scipy.special import ndtr
 
 from boxes import local_equilibrium as le
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs
@@ -20,12 +20,10 @@ TITLE = "Local-equilibrium velocity pdf, eq. (numerica) (sec. IV)"
 
 
 def run(size, out):
-    plt = pyplot()
-
     check = Check("sec4_local_equilibrium", TITLE, size)
     f, T = le.inelastic(0.14, 0.5, 400 if size == "quick" else 4000)
     x = np.linspace(-8, 8, 1601 if size == "quick" else 16001)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     for form, style in (("mixture", "b-"), ("paper", "r--")):
         p = le.rescaled_pdf(x, f, T, form)
         norm = float(np.trapezoid(p, x))
@@ -57,7 +55,6 @@ def _flatness(v, p):
 def _measured(check, size, out):
     """The mixture of Gaussians of variance T_M(m) weighted by m f_M(m)/lambda (measured,
     m with a T_M), integrated over the bins of the measured velocity histogram."""
-    plt = pyplot()
     c = box_runs(size)["clustered"]
     vp = c["velocity_pdf"]
     v, p = vp["v"], vp["pdf"]
@@ -79,7 +76,7 @@ def _measured(check, size, out):
                           (F_mix - 3) / (F_meas - 3), None, "~1 (paper: qualitative)", None,
                           "for information: < 1 means the velocities within a box are themselves "
                           "non-Gaussian"))
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     ok = p > 0
     ax.errorbar(v[ok], p[ok], vp["stderr"][ok], fmt="o", ms=3, label="ring, measured")
     ax.semilogy(v, mix, "b-", label="mixture of Gaussians, measured f_M and T_M (about zero)")

@@ -5,7 +5,7 @@ All three methods on one figure per case."""
 from __future__ import annotations
 
 from boxes import fit
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from .sec4_biased import three_methods
@@ -16,10 +16,8 @@ CASES = (("Fig. 21 (1D)", 500, 12000, 1.95, 0.26), ("Fig. 22 (2D)", 10000, 3200,
 
 
 def run(size, out):
-    plt = pyplot()
-
     check = Check("sec4_power", TITLE, size)
-    fig, axes = plt.subplots(1, 2, figsize=(10, 4.2))
+    fig, axes = subplots(1, 2, figsize=(10, 4.2))
     for ax, (name, N, M, beta, alpha_paper) in zip(axes, CASES):
         if size == "quick" and N > 3000:  # the master equation's dense Jacobian: keep quick small
             N, M = N // 10, M // 10

@@ -6,7 +6,7 @@ import numpy as np
 
 import boxes
 from boxes import symbolic
-from scenes.output import pyplot, save
+from langevin.plotting import save, subplots
 
 from . import Check, Row
 from .sec4_biased import three_methods
@@ -15,14 +15,12 @@ TITLE = "Unbiased boxes model: P_m = A e^-c m, c = ln(1 + 1/lambda) (sec. IV, eq
 
 
 def run(size, out):
-    plt = pyplot()
-
     N, M = 300, 100
     lam = N / M
     c = float(np.log(1 + 1 / lam))
     hops = 2_000_000 if size == "quick" else 200_000_000
     check = Check("sec4_unbiased", TITLE, size)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     law, c_exact, c_master, g, sim = three_methods(check, ax, "unbiased", N, M, hops, seed=6,
                                                    form="unbiased")
     check.rows.append(Row("c, exact law", c_exact, 0.0, f"{c:.6g}", bool(abs(c_exact - c) < 1e-9), "< 1e-9"))

@@ -22,10 +22,10 @@ import math
 import numpy as np
 
 import scenes
+from langevin.plotting import save, subplots
 from meanfield import forces
 from meanfield.fokker_planck import Grid
 from meanfield.stationary import solve, tail_fits
-from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -94,10 +94,8 @@ def run(size: str, out) -> Check:
 
 
 def _plot(path, st, st32, pdf, core, fits, p):
-    plt = pyplot()
-
     v = st.grid.v
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     ax.semilogy(v, st.P, "-", label="stationary law, beta' = 0")
     ax.semilogy(v, st32.P, "-", label="stationary law, beta' = 1/2")
     ax.errorbar(pdf["v"], pdf["pdf"], yerr=pdf["stderr"], fmt=".", ms=3, label="particles, beta' = 0")

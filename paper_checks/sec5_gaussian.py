@@ -16,10 +16,10 @@ import math
 import numpy as np
 
 import scenes
+from langevin.plotting import save, subplots
 from meanfield import forces
 from meanfield.fokker_planck import Grid
 from meanfield.stationary import solve, tail_fits
-from scenes.output import pyplot, save
 
 from . import Check, Row
 
@@ -61,9 +61,7 @@ def run(size: str, out) -> Check:
 
 
 def _plot(path, st, pdf, p):
-    plt = pyplot()
-
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     ax.semilogy(st.grid.v, st.P, "-", label="stationary law (angelo5)")
     ax.errorbar(pdf["v"], pdf["pdf"], yerr=pdf["stderr"], fmt=".", ms=3, label="particles")
     g = np.exp(-0.5 * st.grid.v ** 2 / p["T_F"]) / math.sqrt(2 * math.pi * p["T_F"])

@@ -10,7 +10,8 @@ A curve observable carries a ``"plot"`` entry::
      "logx": False, "logy": True, "xlabel": "v", "ylabel": "P(v)", "step": False}
 
 ``y`` columns may be 2-D (one row per curve, e.g. density snapshots); ``step`` draws
-histograms as steps.
+histograms as steps. Figures come from :mod:`langevin.plotting`, which never sets or switches
+the matplotlib backend.
 """
 from __future__ import annotations
 
@@ -20,6 +21,8 @@ import os
 from pathlib import Path
 
 import numpy as np
+
+from langevin.plotting import save, subplots
 
 from .spec import SceneError
 
@@ -90,27 +93,12 @@ def result_files(result: dict) -> list[str]:
             + [f"{name}.png" for name, obs in curves.items() if "plot" in obs])
 
 
-def pyplot():
-    """matplotlib.pyplot on the file-only Agg backend (no display needed)."""
-    import matplotlib
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-    return plt
-
-
-def save(fig, path: Path) -> Path:
-    """Lay out, write as PNG and close a figure; returns the path."""
-    fig.tight_layout()
-    fig.savefig(path, dpi=110)
-    pyplot().close(fig)
-    return path
-
-
 def plot_curve(name: str, obs: dict, path: Path, result: dict | None = None) -> Path:
-    plt = pyplot()
+    """Draw the curve observable ``obs`` as its ``"plot"`` entry says, titled with ``name``
+    (and the model and main parameters of ``result``), into the PNG ``path``."""
     spec = obs["plot"]
     x = np.asarray(obs[spec["x"]], dtype=float)
-    fig, ax = plt.subplots(figsize=(6, 4.2))
+    fig, ax = subplots(figsize=(6, 4.2))
     yerr = spec.get("yerr", {})
     for col in spec["y"]:
         y = np.asarray(obs[col], dtype=float)

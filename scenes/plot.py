@@ -12,8 +12,10 @@ from pathlib import Path
 
 import numpy as np
 
+from langevin.plotting import save, subplots
+
 from .collect import Table, collect
-from .output import check_folder, pyplot, save
+from .output import check_folder
 from .spec import SceneError
 
 
@@ -46,8 +48,6 @@ def plot(out, x: str | None = None) -> list[Path]:
     than one value). ``DIR/plots`` belongs to this function: any other PNG there (of an
     observable the sweep no longer has) is removed, so the folder shows only this sweep.
     """
-    plt = pyplot()
-
     table = collect(out)
     axes = [a for a in table.sweep.axes if a.name != "replica"]
     if not axes:
@@ -66,7 +66,7 @@ def plot(out, x: str | None = None) -> list[Path]:
     paths = []
     for name in table.values:
         mean, err = replica_mean(table, name)
-        fig, ax = plt.subplots(figsize=(6, 4.2))
+        fig, ax = subplots(figsize=(6, 4.2))
         for combo in itertools.product(*(range(len(a.values)) for a in varying)):
             index = []
             for a in axes:

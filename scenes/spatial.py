@@ -1,9 +1,22 @@
 """The spatial observables (:mod:`langevin.spatial`) in scenes, shared by the ring and the
-Bird process: their options (``SPATIAL_OBSERVABLES``, with ``tau_c_measured``) and
-:func:`extra`, the observers to hand to :func:`scenes.particles.run`."""
+Bird process: their options (``SPATIAL_OBSERVABLES``, with ``tau_c_measured``),
+:func:`make_spatial_observers`, the backend's observers built from a scene's ``observe``
+table with the defaults these options document, and :func:`extra`, the observers to hand
+to :func:`scenes.particles.run`."""
 from __future__ import annotations
 
-from langevin.spatial import make_spatial_observers, tau_c_measured
+from langevin.spatial import (
+    A2Series,
+    BoxTemperature,
+    CorrelationIntegral,
+    DensityPdf,
+    Entropy,
+    Snapshot,
+    VelocityPdfAtDensity,
+    log_grid,
+    sonine_a2_series,
+    tau_c_measured,
+)
 
 from .spec import Param
 
@@ -51,6 +64,48 @@ SPATIAL_OBSERVABLES = {
     "a2_series": {},
     "tau_c_measured": {},
 }
+
+
+def _default_M(N: int) -> int:
+    """Boxes by default: N/2.5, i.e. 2.5 particles a box (the paper's N = 200, M = 80)."""
+    return max(1, int(round(N / 2.5)))
+
+
+def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
+    """Observers for the spatial observables named in ``observe`` (name -> validated
+    options of :data:`SPATIAL_OBSERVABLES`) on model ``sim``."""
+    out = {}
+    N, L, d = sim.N, sim.L, sim.d
+    spacing = L / N ** (1.0 / d)
+    if "correlation_integral" in observe:
+        o = observe["correlation_integral"]
+        R_max = o["R_max"] if o["R_max"] is not None else (L / 4 if d == 1 else min(L / 4, 10 * spacing))
+        R_min = o["R_min"] if o["R_min"] is not None else min(0.01 * spacing, R_max / 10)
+        fit = None if o["fit_min"] is None and o["fit_max"] is None else \
+            (o["fit_min"] if o["fit_min"] is not None else R_min, o["fit_max"] if o["fit_max"] is not None else R_max)
+        out["correlation_integral"] = CorrelationIntegral(L, log_grid(R_min, R_max, o["points"]), fit,
+                                                          R_floor=getattr(sim, "l", 0.0),
+                                                          include_self=o["include_self"])
+    if "density_pdf" in observe:
+        out["density_pdf"] = DensityPdf(L, observe["density_pdf"]["M"] or _default_M(N), N, n_chunks)
+    if "box_temperature" in observe:
+        out["box_temperature"] = BoxTemperature(L, observe["box_temperature"]["M"] or _default_M(N),
+                                                n_chunks)
+    if "entropy" in observe:
+        out["entropy"] = Entropy(L, observe["entropy"]["M"] or _default_M(N), N)
+    if "velocity_pdf_at_density" in observe:
+        o = observe["velocity_pdf_at_density"]
+        R = o["R"] if o["R"] is not None else 2.0 * spacing
+        out["velocity_pdf_at_density"] = VelocityPdfAtDensity(L, R, o["m"], o["bins"], o["v_max"],
+                                                              n_chunks)
+    if "snapshot" in observe:
+        o = observe["snapshot"]
+        out["snapshot"] = Snapshot(L, o["at"], n_chunks, o["bins"])
+    if "a2" in observe:
+        out["a2"] = sonine_a2_series()
+    if "a2_series" in observe:
+        out["a2_series"] = A2Series()
+    return out
 
 
 def extra(per_collision: int):

@@ -1,4 +1,5 @@
-"""Tests of the spatial observables (langevin.spatial), for (N,) and (N, d) positions."""
+"""Tests of the spatial observables (langevin.spatial: its pure functions and observers) and
+of the snapshot plot, for (N,) and (N, d) positions."""
 import math
 from types import SimpleNamespace
 
@@ -8,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from langevin import spatial as S
+from langevin.plotting import plot_snapshot
 from langevin.stats import scalar
 
 
@@ -141,8 +143,8 @@ def test_velocity_pdf_at_density_and_snapshot(tmp_path):
         assert r[f"samples_m{m}"] > 0
         assert (r[f"pdf_m{m}"] * width).sum() <= 1.0 + 1e-12
     assert snap.result()["positions"].shape == (N, 2)
-    assert S.plot_snapshot(sim.x, L, tmp_path / "s2.png").exists()
-    assert S.plot_snapshot(sim.x[:, 0], L, tmp_path / "s1.png").exists()
+    assert plot_snapshot(sim.x, L, tmp_path / "s2.png").exists()
+    assert plot_snapshot(sim.x[:, 0], L, tmp_path / "s1.png").exists()
     one = S.Snapshot(L, 0.0, 1, 20)
     one.observe(SimpleNamespace(x=sim.x[:, 0], t=0.0), None)
     assert one.result()["particles"].sum() == N
