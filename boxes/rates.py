@@ -21,12 +21,13 @@ import numpy as np
 import sympy as sp
 
 from langevin.expression import ExpressionError, parse
+from langevin.params import ParameterError
 
 m_, P0_, mu_, N_, M_ = sp.symbols("m P0 mu N M", real=True)
 SYMBOLS = {"m": m_, "P0": P0_, "mu": mu_, "N": N_, "M": M_}
 
 
-class RateError(ValueError):
+class RateError(ParameterError):
     """A rate model is malformed or violates a condition of eq. (norm)."""
 
 

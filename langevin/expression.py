@@ -31,12 +31,14 @@ import re
 
 import sympy as sp
 
+from .params import ParameterError
+
 MAX_LENGTH = 2000
 MAX_DEPTH = 64
 MAX_EXPONENT = 1000
 
 
-class ExpressionError(ValueError):
+class ExpressionError(ParameterError):
     """Text that is not an allowed expression; the message names the key, the text and
     what is allowed."""
 

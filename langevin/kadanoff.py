@@ -14,11 +14,10 @@ import math
 
 import numpy as np
 
-from scenes.spec import Param, validate_table
-
 from . import _kadanoff_kernels as K
 from ._ring_kernels import empty_heap
 from .base import Chunk, InelasticCollapse, ParticleModel
+from .params import Param, validate_table
 
 PARAMS = {
     "N": Param(int, low=1, doc="number of rods"),

@@ -26,10 +26,9 @@ import math
 
 import numpy as np
 
-from scenes.spec import Param, SceneError, validate_table
-
 from . import _ring_kernels as K
 from .base import Chunk, InelasticCollapse, ParticleModel
+from .params import Param, ParameterError, validate_table
 from .thermostats import THERMOSTATS, coefficients, free_flight
 
 PARAMS = {
@@ -55,11 +54,11 @@ PARAMS = {
 def check(params: dict) -> None:
     """Cross-parameter checks (keys prefixed as in a scene)."""
     if not params["collisions"] and params["thermostat"] == "kicks":
-        raise SceneError("params.thermostat = 'kicks': needs collisions = true (the kicks thermostat "
+        raise ParameterError("params.thermostat = 'kicks': needs collisions = true (the kicks thermostat "
                          "removes the centre-of-mass velocity of an interacting gas); use 'langevin', "
                          "'white_noise' or 'none' for free particles")
     if params["thermostat"] == "none" and params["T0"] == 0.0:
-        raise SceneError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
+        raise ParameterError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
                          "T0 must be > 0")
 
 

@@ -23,7 +23,7 @@ from typing import Any, Callable
 import numpy as np
 
 from .progress import Progress
-from .spec import Budget, Param, SceneError, refuse_beyond_memory, validate_table
+from .spec import Budget, Param, SceneError, refuse_beyond_memory, scene_errors, validate_table
 
 try:  # Python >= 3.11
     import tomllib
@@ -115,6 +115,7 @@ def read_file(what: str, path: str | os.PathLike) -> str:
         raise SceneError(f"{what} {str(path)!r} is not UTF-8 text (a TOML file is)") from None
 
 
+@scene_errors
 def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
     """Validate a scene given as a dict, TOML text or a path to a TOML file."""
     if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):

@@ -49,7 +49,7 @@ import numpy as np
 from . import scene as S
 from .output import OutputError, check_folder
 from .progress import INTERRUPTS, Progress
-from .spec import Param, SceneError
+from .spec import Param, SceneError, scene_errors
 
 try:  # Python >= 3.11
     import tomllib
@@ -147,6 +147,7 @@ def _split(key: str) -> tuple[str, str]:
     return section or "params", name
 
 
+@scene_errors
 def load(source: dict[str, Any] | str | os.PathLike) -> Sweep:
     """Read a sweep from a dict, TOML text or a TOML/JSON file, checking its form."""
     base_dir = Path(".")

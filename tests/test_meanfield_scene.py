@@ -61,7 +61,7 @@ def test_same_seed_same_result():
 
 
 @pytest.mark.parametrize("change, words", [
-    ({"g": "u**2"}, r"params.g = 'u\*\*2': must be 'linear', 'two_regime' or a sympy expression"),
+    ({"g": "u**2"}, r"params.g = 'u\*\*2': must be 'linear', 'two_regime' or an expression in u"),
     ({"g": "two_regime", "tau_c": 0.01}, r"params.dt = 0.05: must be <= 1 / sup\|g'\| = 0.01"),
     ({"method": "exact"}, r"params.method = 'exact': must be one of 'particles'"),
     ({"beta_prime": 2.0}, r"params.beta_prime = 2.0: must be a number in \[0, 1\]"),
