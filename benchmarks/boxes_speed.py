@@ -2,7 +2,7 @@
 
 1. Gillespie hops/s (one core) of the three samplers, slots and bands (O(1) expected) and
    Fenwick (O(log k_max)), for M = 10^2..10^5 and N = 10^3..10^6, against the plain direct method (labelled boxes, O(M)
-   per hop: boxes._kernels.direct_hops) and against the cost of the uniforms a hop draws;
+   per hop: boxes._direct.direct_hops) and against the cost of the uniforms a hop draws;
    and the whole boxes.simulate call.
 2. Master equation: time against error of the ODE (Radau, BDF; rtol scanned; integrated to
    stationarity) and of the direct stationary solve, against the exact law.
@@ -25,7 +25,7 @@ from _timing import median_time
 from numba import njit
 
 import boxes
-from boxes import _kernels, gillespie
+from boxes import _direct, _rng, gillespie
 
 
 @njit(cache=True)
@@ -39,10 +39,10 @@ def _uniforms(rng, n):
 
 @njit(cache=True)
 def _kernel_uniforms(rs, n):
-    """Sum of n uniforms from the kernels' inlined xoshiro256** (``_kernels.uniform``)."""
+    """Sum of n uniforms from the kernels' inlined xoshiro256** (``_rng.uniform``)."""
     s = 0.0
     for _ in range(n):
-        s += _kernels.uniform(rs)
+        s += _rng.uniform(rs)
     return s
 
 
@@ -69,8 +69,8 @@ def direct_rate(rates, N, M, hops, repeats):
     rng = np.random.default_rng(2)
     n = rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
     hh, ht = np.zeros(N + 1), np.zeros(N + 1)
-    _kernels.direct_hops(n, w_in, w_out, 10, rng, hh, ht)
-    return hops / median_time(lambda: _kernels.direct_hops(n, w_in, w_out, hops, rng, hh, ht), repeats)
+    _direct.direct_hops(n, w_in, w_out, 10, rng, hh, ht)
+    return hops / median_time(lambda: _direct.direct_hops(n, w_in, w_out, hops, rng, hh, ht), repeats)
 
 
 def master_work_precision(N, M, rates, repeats):

@@ -14,13 +14,13 @@ import numpy as np
 
 from langevin.stats import block_stderr
 
-from . import _kernels
+from . import _bands, _fenwick_sampler, _rng, _slots
 from .rates import RateError, RateModel, make
 
 
 @dataclass
 class SeparableRates:
-    """Rates in the kernel's separable form (see ``_kernels``)."""
+    """Rates in the kernel's separable form (see ``_sums``)."""
 
     o: np.ndarray
     iw: np.ndarray
@@ -169,7 +169,7 @@ BAND_RATIO = 1.25  # occupancy bands of the "bands" sampler: k = 1..4 each alone
 
 def bands(N: int) -> np.ndarray:
     """``seg[k]``, the band of class k = 0..N for the bands sampler: 0 for the empty boxes,
-    1..4 for k = 1..4, then bands [lo, ceil(1.25 lo)) (``_kernels.hop_chunk_bands``)."""
+    1..4 for k = 1..4, then bands [lo, ceil(1.25 lo)) (``_bands.hop_chunk``)."""
     lo = [1, 2, 3, 4]
     while lo[-1] < N:
         lo.append(max(lo[-1] + 1, int(np.ceil(lo[-1] * BAND_RATIO))))
@@ -242,7 +242,7 @@ class Hopper:
     and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
     with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
     ``seg[k]`` of class k; a box is its place in ``n``), the band envelopes ``E``, shares
-    ``pa`` and unit tables (``_kernels.hop_chunk_bands``). :meth:`start` opens a
+    ``pa`` and unit tables (``_bands.hop_chunk``). :meth:`start` opens a
     block of hops (running sums reset), :meth:`advance` runs hops, :meth:`averages` closes
     the block.
     """
@@ -250,7 +250,7 @@ class Hopper:
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
                  rng: np.random.Generator, sampler: str = "auto"):
         self.model, self.N, self.M = model, N, M
-        # the kernels' own generator (_kernels.uniform), seeded from the run's stream
+        # the kernels' own generator (_rng.uniform), seeded from the run's stream
         self.rs = rng.integers(0, 2 ** 64, size=4, dtype=np.uint64, endpoint=False)
         if not self.rs.any():
             self.rs[0] = 1
@@ -300,9 +300,9 @@ class Hopper:
             self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
             np.divide(1.0, self.E[:, :2], out=self.E[:, 2:], where=self.E[:, :2] > 0)
             Es = self.E[seg, :2]
-            # the shares w / E as thresholds of 63-bit uniforms (_kernels.SCALE63)
+            # the shares w / E as thresholds of 63-bit uniforms (_rng.SCALE63)
             pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
-            self.pa = (pa * _kernels.SCALE63).astype(np.uint64)
+            self.pa = (pa * _rng.SCALE63).astype(np.uint64)
             # units: the power of two at or above 16 per band (half used at a build)
             U = 1 << int(np.ceil(np.log2(16 * G)))
             self.owner = np.zeros((2, U), dtype=np.int32)
@@ -316,13 +316,13 @@ class Hopper:
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
         self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
-        # per class (_kernels): on the hop clock, on the time clock, the time of its last change
+        # per class (_sums): on the hop clock, on the time clock, the time of its last change
         self.acc = np.zeros((N + 1, 4))
         self.state = np.zeros(3, dtype=np.int64)  # tree size, k_max, the designated box's class
-        # hops, time, the sums (_kernels._recount), their peaks, and time's rounding error
+        # hops, time, the sums (_sums.recount), their peaks, and time's rounding error
         self.clock = np.zeros(11)
         self.wt = np.column_stack((sr.o, sr.iw, sr.o * sr.iw, sr.kb))  # (o, iw, o iw, kb)[k]
-        # the designated box of the sums (_kernels._designate) where iw is largest: in the
+        # the designated box of the sums (_sums.designate) where iw is largest: in the
         # lowest occupied class where iw decreases in m (1 <= m < N), else in the top class
         # (None else: the kernels compile the other rule out)
         step = np.diff(sr.iw[1:N])
@@ -337,7 +337,7 @@ class Hopper:
     def start(self):
         """Open a block: O(k_max), only the classes and tree rows ever written are reset.
         The sums are summed anew, a box of the top class designated (of the lowest occupied
-        one where iw decreases; none for slots: _kernels._designate)."""
+        one where iw decreases; none for slots: _sums.designate)."""
         c = self.c
         kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
         cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
@@ -348,7 +348,7 @@ class Hopper:
             kb = -1
         else:  # the top class, or the lowest occupied one where iw decreases
             kb = int(np.flatnonzero(c[1:])[0]) + 1 if self.down else kmax
-        self.clock[2:6] = _kernels._refresh(c, self.tree, cap if fenwick else 0, kmax, kb, self.wt)
+        self.clock[2:6] = _fenwick_sampler.refresh(c, self.tree, cap if fenwick else 0, kmax, kb, self.wt)
         self.clock[6:10] = self.clock[2:6]
         if self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
             # occupancy of the occupied boxes
@@ -365,18 +365,18 @@ class Hopper:
         """Run ``hops`` hops."""
         sr = self.sr
         if self.sampler == "slots":
-            code = _kernels.hop_chunk_slots(
+            code = _slots.hop_chunk(
                 self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
                 self.ahead, self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
                 sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
         elif self.sampler == "bands":
-            code = _kernels.hop_chunk_bands(
+            code = _bands.hop_chunk(
                 self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
                 self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
                 sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down, hops, self.rs,
                 self.acc, self.clock, self.state, self.stats)
         else:
-            code = _kernels.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
+            code = _fenwick_sampler.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
                                       sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down,
                                       hops, self.rs, self.acc, self.clock)
         self.touched = max(self.touched, self.k_max)

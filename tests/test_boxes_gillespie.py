@@ -8,7 +8,7 @@ from hypothesis import strategies as st
 from numba import njit
 
 import boxes
-from boxes import _kernels, gillespie
+from boxes import _direct, _fenwick, _rng, _sums, gillespie
 
 CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
 # the normaliser mu raised to a non-integral power (libm's pow in the kernels) and to 3 (by
@@ -198,7 +198,7 @@ def test_bands_state_stays_consistent(rates, beta, nq):
 
 @njit
 def _power_of_mu(mu, p):
-    return _kernels._powmu(mu, p)
+    return _sums.powmu(mu, p)
 
 
 @given(mu=st.floats(1e-12, 1e3), p=st.integers(0, 7))
@@ -222,7 +222,7 @@ def test_fenwick_tree_holds_every_prefix_sum(c, extra, seed):
     top = int(np.flatnonzero(c)[-1]) if c.any() else 0
     cap = 1 << (int(np.ceil(np.log2(top + 1))) + extra)
     tree = np.zeros((cap + 1, 2))
-    _kernels.build_tree(c, wt, tree, cap)
+    _fenwick.build_tree(c, wt, tree, cap)
     w = np.zeros((cap + 1, 2))
     n = min(c.size, cap + 1)
     w[1:n] = c[1:n, None] * wt[1:n, :2]
@@ -236,7 +236,7 @@ def test_fenwick_tree_holds_every_prefix_sum(c, extra, seed):
 
 @njit
 def _total_rate(Z, sums, ob, ib, e, pin):
-    return _kernels._hop_rate(Z, sums[0], sums[1], sums[2], 1.0, ob, ib, e, pin, 1.0, 0, 0, 0,
+    return _sums.hop_rate(Z, sums[0], sums[1], sums[2], 1.0, ob, ib, e, pin, 1.0, 0, 0, 0,
                               False)[0]
 
 
@@ -275,7 +275,7 @@ def test_uniform_is_xoshiro256starstar():
                  dtype=np.uint64)
     expected = np.array([0xCCCCCCCCCCCCD, 0x1B20C66C11B75C, 0x1B82A8F81C9C42, 0x155AB23C3E1EF,
                          0x1803045C219E48]) / 2.0 ** 53
-    got = [_kernels.uniform(s) for _ in range(5)]
+    got = [_rng.uniform(s) for _ in range(5)]
     assert np.array_equal(got, expected)
 
 
@@ -302,7 +302,7 @@ def _xoshiro_words(s, count):
 
 @njit
 def _words(s, count):
-    return [_kernels._bits(s) for _ in range(count)]
+    return [_rng.bits(s) for _ in range(count)]
 
 
 def test_bits_are_the_whole_xoshiro_words():
@@ -317,7 +317,7 @@ def test_bits_are_the_whole_xoshiro_words():
 
 @njit
 def _product_words(a, b):
-    return _kernels._mul64(np.uint64(a), np.uint64(b))
+    return _rng.mul64(np.uint64(a), np.uint64(b))
 
 
 @given(a=st.integers(0, 2 ** 64 - 1), b=st.integers(0, 2 ** 64 - 1))
@@ -376,9 +376,9 @@ def test_peek_gives_the_next_three_uniforms_and_keeps_the_state():
     """The slots kernel's prefetch reads ahead in the stream without advancing it."""
     s = np.array([7, 0xFEDCBA9876543210, 3, 0x1122334455667788], dtype=np.uint64)
     state = s.copy()
-    peeked = _kernels._peek(s)
+    peeked = _rng.peek(s)
     assert np.array_equal(s, state)
-    assert peeked == tuple(_kernels.uniform(s) for _ in range(3))
+    assert peeked == tuple(_rng.uniform(s) for _ in range(3))
 
 
 @pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), ("unbiased", None)])
@@ -455,7 +455,7 @@ def test_direct_reference_agrees_with_the_exact_law():
     rows_h, rows_t = [], []
     for _ in range(32):
         hh, ht = np.zeros(N + 1), np.zeros(N + 1)
-        T = _kernels.direct_hops(n, w_in, w_out, 6250, rng, hh, ht)
+        T = _direct.direct_hops(n, w_in, w_out, 6250, rng, hh, ht)
         rows_h.append(hh / (6250 * M))
         rows_t.append(ht / (T * M))
     for rows, avg in ((rows_h, "hop"), (rows_t, "time")):

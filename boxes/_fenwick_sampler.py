@@ -1,0 +1,126 @@
+"""The Fenwick sampler: classes drawn from a tree, O(log k_max) per hop, for any separable
+rates.
+
+Only the occupancy histogram ``c`` is kept. The departure class is drawn from a Fenwick
+tree (``_fenwick``) of ``c[k] o[k]``, the landing class from the empty boxes or the tree's
+second column ``c[k] iw[k]``, and the departure box itself is rejected as a landing with
+probability ``1/c[k]``. The tree holds every box but the designated one (``_sums``), and a
+pair is drawn as designated -> other, other -> designated or other -> other by their
+weights, so the self-pairs of a box holding most of the weight are never proposed.
+
+Cost: O(log k_max) per hop, k_max the largest occupancy (two tree descents and two update
+paths); about 2.1 uniforms a hop; memory O(N) in the tree and the rate tables.
+"""
+from __future__ import annotations
+
+from numba import njit, uint64
+
+from ._fenwick import build_tree, find, move
+from ._rng import uniform
+from ._sums import close, designate, hop_rate, recount, rest_sums, tick, upkeep
+
+
+@njit(cache=True)
+def refresh(c, tree, cap, kmax, kb, wt):
+    """The sums summed anew (:func:`rest_sums`), and, with a tree (``cap`` > 0), the tree
+    built anew from the boxes but the designated one."""
+    if cap > 0:
+        tree[: cap + 1] = 0.0
+        c[kb] -= 1
+        build_tree(c, wt, tree, cap)
+        c[kb] += 1
+    return rest_sums(c, kmax, kb, wt)
+
+
+@njit(cache=True)
+def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu, down,
+              hops, rs, acc, clock):
+    """Advance ``hops`` hops in place.
+
+    ``state`` = [cap, k_max, kb] (int64): tree size (a power of two, grown as classes
+    appear), largest class seen and the designated box's class (:func:`designate`: the
+    top class, or the lowest occupied one where iw decreases, ``down``). The tree holds
+    the boxes but the designated one; ``wt[k]`` = (o, iw, o iw, kb)[k]. ``clock`` = [hops,
+    time, Ro, Ri, Roi, S_mu, the peaks of those four, time's rounding error Tl] (float64):
+    the sums of ``wt``'s columns over the same boxes (S_mu over all; :func:`recount`),
+    summed anew with the tree when one falls far below its peak (:func:`_stale`); ``acc``
+    (per class) as in the module docstring. A pair is drawn as designated -> other,
+    other -> designated or other -> other by their weights (the last redrawn when i == j):
+    the self-pairs of a box holding most of the weight are never proposed. ``rs``: the state of
+    :func:`uniform`. Returns 0, or -1 if the total rate vanished (absorbing state).
+    """
+    cap = state[0]
+    kmax = state[1]
+    kb = state[2]
+    nmax = c.size - 1
+    M = e_tab.size - 1
+    H = clock[0]
+    T, Tl = clock[1], clock[10]
+    Ro, Ri, Roi, S_mu = clock[2], clock[3], clock[4], clock[5]
+    po, pi, poi, pmu = clock[6], clock[7], clock[8], clock[9]
+    code = 0
+    for _ in range(hops):
+        Z = c[0]
+        ob, ib = wt[uint64(kb), 0], wt[uint64(kb), 1]
+        lam, w_empty, a_in, Lp = hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_tab[Z], pin_tab[Z],
+                                           pout_tab[Z], p_e, p_in, p_out, use_mu)
+        if not lam > 0.0:
+            code = -1
+            break
+        w_occ = a_in * Ri
+        wA = ob * Lp
+        wAB = wA + Ro * a_in * ib
+        wall = wAB + Ro * Lp
+        while True:  # pair (departure class k, landing class l), rejecting i == j
+            u = uniform(rs) * wall
+            if u < wA:
+                k = kb
+            else:
+                k = find(tree, cap, 0, uniform(rs) * tree[cap, 0])
+                if k > nmax or c[k] - (1 if k == kb else 0) <= 0:
+                    continue
+            if wA <= u < wAB:
+                l = kb
+                break
+            x = uniform(rs) * (w_empty + w_occ)
+            if x < w_empty:
+                l = 0
+                break
+            l = find(tree, cap, 1, (x - w_empty) / w_occ * tree[cap, 1])
+            if l > nmax or c[l] - (1 if l == kb else 0) <= 0:
+                continue
+            if u >= wAB and l == k and uniform(rs) * (c[k] - (1 if k == kb else 0)) < 1.0:
+                continue
+            break
+        H += 1.0
+        T, Tl = tick(T, Tl, 1.0 / lam)
+        if l == k - 1:  # a k-box became a (k-1)-box and a (k-1)-box a k-box: c unchanged
+            continue
+        # four class changes; the tree is updated per pair (k, k-1), (l, l+1) along the
+        # union of the two Fenwick update paths, but for the designated box
+        kmax = max(kmax, l + 1)
+        db, lb, kb2, kx, redo = designate(c, k, l, kb, down)
+        Ro, Ri, Roi, S_mu = recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu)
+        kb = kb2
+        while kmax > cap:  # grow the tree: nodes above the old cap are still zero
+            tree[2 * cap, 0] = tree[cap, 0]
+            tree[2 * cap, 1] = tree[cap, 1]
+            cap *= 2
+        if not db:
+            move(tree, cap, k, -wt[k, 0], -wt[k, 1], k - 1, wt[k - 1, 0], wt[k - 1, 1])
+        if not lb:
+            if l >= 1:
+                move(tree, cap, l, -wt[l, 0], -wt[l, 1], l + 1, wt[l + 1, 0], wt[l + 1, 1])
+            else:
+                move(tree, cap, 1, wt[1, 0], wt[1, 1], 1, 0.0, 0.0)
+        if kx > 0:  # the designated box before joins the others
+            Ro, Ri, Roi = Ro + wt[kx, 0], Ri + wt[kx, 1], Roi + wt[kx, 2]
+            move(tree, cap, kx, wt[kx, 0], wt[kx, 1], 0, 0.0, 0.0)
+        kb, Ro, Ri, Roi, po, pi, poi, pmu, anew = upkeep(c, M, kb, redo, Ro, Ri, Roi, S_mu,
+                                                          po, pi, poi, pmu)
+        if anew:  # the sums and the tree
+            Ro, Ri, Roi, S_mu = refresh(c, tree, cap, kmax, kb, wt)
+            po, pi, poi, pmu = Ro, Ri, Roi, S_mu
+    state[0] = cap
+    close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb)
+    return code
