@@ -9,15 +9,22 @@
 3. Exact mean-field law: time against N up to 10^6.
 
     python benchmarks/boxes_speed.py [--quick]
+    python benchmarks/boxes_speed.py --against DIR/boxes_old
 
 Prints tables (medians of repeats, CPU time of the process) and writes
 benchmarks/boxes_speed.json. Run as ``OMP_NUM_THREADS=1 python benchmarks/boxes_speed.py``.
+``--against`` instead runs the kernels of another copy of the package (e.g.
+``git archive REV boxes | tar -x -C DIR && mv DIR/boxes DIR/boxes_old``) and these side by
+side in one process, from the same state, and prints the median of the paired ratios.
 """
 from __future__ import annotations
 
 import argparse
+import importlib
 import json
 import platform
+import sys
+import time
 from pathlib import Path
 
 import numpy as np
@@ -108,11 +115,59 @@ def master_work_precision(N, M, rates, repeats):
                  "error": float(np.abs(res["P"] - law).max()), "nfev": res["it"], "njev": res["it"]})
     return rows
 
+SIDE_BY_SIDE = [  # (rates, beta, N, M, sampler): a few representative points per sampler
+    ("unbiased", None, 10 ** 3, 10 ** 2, "slots"), ("biased", None, 10 ** 5, 10 ** 4, "slots"),
+    ("power", 0.5, 10 ** 4, 10 ** 3, "slots"), ("biased", None, 10 ** 6, 10 ** 5, "slots"),
+    ("power", 1.5, 10 ** 3, 10 ** 2, "bands"), ("biased", None, 10 ** 6, 10 ** 4, "bands"),
+    ("power", 1.95, 10 ** 5, 10 ** 4, "bands"), ("unbiased", None, 10 ** 5, 10 ** 5, "fenwick"),
+    ("power", 1.5, 300, 300, "fenwick"), ("power", 0.5, 10 ** 4, 10 ** 3, "fenwick"),
+]
+
+
+def side_by_side(package: Path, hops: int = 1_000_000, rounds: int = 9):
+    """This package's kernels against those of the copy at ``package``, in one process:
+    both started from the same placement and seed (the same trajectory, where they give the
+    same results), warmed up two blocks, then ``rounds`` blocks of ``hops`` each, the two
+    timed back to back in alternating order. Prints the median of the paired ratios
+    (old time / new time: above 1, the new kernels are faster) and their range."""
+    sys.path.insert(0, str(package.parent))
+    old = importlib.import_module(f"{package.name}.gillespie")
+    print(f"{'rates':<12} {'N':>8} {'M':>7} {'sampler':>8} {'new/old speed':>14} {'range':>12}")
+    for name, beta, N, M, sampler in SIDE_BY_SIDE:
+        model = boxes.make(name, beta).bind(N, M)
+        runs = []
+        for g in (old, gillespie):
+            rng = np.random.default_rng(1)
+            runs.append(g.Hopper(model, N, M, g._placement(N, M, rng), rng, sampler))
+
+        def block(run):
+            t0 = time.process_time()
+            run.start()
+            run.advance(hops)
+            return time.process_time() - t0
+
+        for _ in range(2):
+            for run in runs:
+                block(run)
+        ratios = []
+        for r in range(rounds):
+            pair = runs if r % 2 == 0 else runs[::-1]
+            t = {id(run): block(run) for run in pair}
+            ratios.append(t[id(runs[0])] / t[id(runs[1])])
+        label = name if beta is None else f"{name}({beta:g})"
+        print(f"{label:<12} {N:>8} {M:>7} {sampler:>8} {np.median(ratios):>14.3f} "
+              f"{min(ratios):>6.3f}-{max(ratios):.3f}", flush=True)
+
 
 def main(argv=None):
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--against", metavar="PACKAGE_DIR",
+                    help="another copy of the boxes package, run side by side with this one")
     args = ap.parse_args(argv)
+    if args.against:
+        side_by_side(Path(args.against))
+        return
     repeats = 3 if args.quick else 5
     hops = 1_000_000 if args.quick else 5_000_000
     cpu = next((line.split(":", 1)[1].strip() for line in open("/proc/cpuinfo")

@@ -23,6 +23,7 @@ import numpy as np
 from numba import njit, uint64
 
 from ._rng import SCALE63, bits, mul64, uniform
+from ._sampler import Sampler, require
 from ._sums import close, designate, hop_rate, lowest, recount, rest_sums, tick, upkeep
 
 
@@ -343,3 +344,78 @@ def hop_chunk(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_t
     stats[3] += with_big
     close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb)
     return code
+
+
+BAND_RATIO = 1.25  # occupancy bands: k = 1..4 each alone, then this ratio
+
+
+def bands(N: int) -> np.ndarray:
+    """``seg[k]``, the band of class k = 0..N: 0 for the empty boxes, 1..4 for k = 1..4,
+    then bands [lo, ceil(1.25 lo))."""
+    lo = [1, 2, 3, 4]
+    while lo[-1] < N:
+        lo.append(max(lo[-1] + 1, int(np.ceil(lo[-1] * BAND_RATIO))))
+    return np.searchsorted(lo, np.arange(N + 1), side="right").astype(np.int64)
+
+
+class Bands(Sampler):
+    """The bands sampler (module docstring) for any separable rates.
+
+    State besides the common one (``_sampler.Sampler``): the occupancies ``n`` sorted by
+    band (segments from ``bstart``, band ``seg[k]`` of class k; a box is its place in
+    ``n``), the band envelopes ``E``, shares ``pa`` and unit tables (``owner``, ``upos``,
+    ``nun``, ``C``, ``rho``, ``wu``; one table when ``nq`` is 1), and ``stats`` (table
+    builds, band updates, departure draws, hops with a box out of the bands).
+    """
+
+    name = "bands"
+
+    def __init__(self, sr, N: int, M: int, n: np.ndarray):
+        # one unit table serves both draws when W_in is W_out's shape times a constant
+        # (W_in(N), which never acts, then extended by it, as the kernel's sums take it)
+        r = sr.iw[1:N].sum() / sr.o[1:N].sum() if N >= 2 else 1.0
+        self.nq = 1 if np.allclose(sr.iw[1:N], r * sr.o[1:N], rtol=1e-12, atol=0) else 2
+        iw = sr.iw.copy()
+        if self.nq == 1:
+            iw[N] = r * sr.o[N]
+        super().__init__(sr, N, M, n, iw)
+        self.n = np.sort(n).astype(np.int32)  # by band: a box is its place (exchangeable)
+        self.seg = seg = bands(N)
+        G = int(seg[-1])
+        self.bstart = np.zeros(G + 2, dtype=np.int64)
+        self.bstart[1:] = np.cumsum(np.bincount(seg[n], minlength=G + 1))
+        w = np.column_stack((sr.o, iw))
+        self.E = np.zeros((G + 1, 4))  # band envelopes of (o, iw) and their inverses
+        self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
+        np.divide(1.0, self.E[:, :2], out=self.E[:, 2:], where=self.E[:, :2] > 0)
+        Es = self.E[seg, :2]
+        # the shares w / E as thresholds of 63-bit uniforms (_rng.SCALE63)
+        pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
+        self.pa = (pa * SCALE63).astype(np.uint64)
+        # units: the power of two at or above 16 per band (half used at a build)
+        U = 1 << int(np.ceil(np.log2(16 * G)))
+        self.owner = np.zeros((2, U), dtype=np.int32)
+        self.upos = np.zeros(2, dtype=np.int64)
+        self.nun = np.zeros((2, G + 1), dtype=np.int64)
+        self.C = np.zeros((2, G + 1), dtype=np.int64)
+        self.rho = np.zeros((2, G + 1), dtype=np.uint64)
+        self.wu = np.zeros(4)
+        self.stats = np.zeros(4, dtype=np.int64)
+
+    def _run(self, hops: int, rs: np.ndarray) -> int:
+        sr = self.sr
+        return hop_chunk(self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
+                         self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
+                         sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down, hops,
+                         rs, self.acc, self.clock, self.state, self.stats)
+
+    def check(self):
+        """The common checks (the designated box: of the top class, the lowest occupied
+        one, or the box the tables took out), then: c is the histogram of n, and n holds
+        every box in its band's segment, the empty boxes first."""
+        super().check()
+        n = self.n
+        require(np.array_equal(self.c, np.bincount(n, minlength=self.N + 1)), "c is not n's histogram")
+        want = np.repeat(np.arange(self.E.shape[0]), np.diff(self.bstart))
+        require(np.array_equal(self.seg[n], want) and self.bstart[-1] == self.M,
+                "a box is outside its band's segment")

@@ -13,10 +13,12 @@ paths); about 2.1 uniforms a hop; memory O(N) in the tree and the rate tables.
 """
 from __future__ import annotations
 
+import numpy as np
 from numba import njit, uint64
 
 from ._fenwick import build_tree, find, move
 from ._rng import uniform
+from ._sampler import Sampler, require
 from ._sums import close, designate, hop_rate, recount, rest_sums, tick, upkeep
 
 
@@ -124,3 +126,46 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
     state[0] = cap
     close(clock, state, H, T, Tl, Ro, Ri, Roi, S_mu, po, pi, poi, pmu, kmax, kb)
     return code
+
+
+class Fenwick(Sampler):
+    """The Fenwick sampler (module docstring) for any separable rates.
+
+    State besides the common one (``_sampler.Sampler``): the tree ``tree`` (rows up to
+    ``state[0]``, grown with k_max up to ``capmax``), over every box but the designated one.
+    """
+
+    name = "fenwick"
+
+    def __init__(self, sr, N: int, M: int, n: np.ndarray):
+        super().__init__(sr, N, M, n)
+        self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
+        self.tree = np.zeros((self.capmax + 1, 2))
+
+    def _sums_anew(self, kmax: int, kb: int) -> tuple[float, float, float, float]:
+        """The sums, and the tree built anew to the power of two above k_max."""
+        cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
+        self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
+        self.state[0] = cap
+        return refresh(self.c, self.tree, cap, kmax, kb, self.wt)
+
+    def _run(self, hops: int, rs: np.ndarray) -> int:
+        sr = self.sr
+        return hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin, sr.pout, sr.p_e,
+                         sr.p_in, sr.p_out, sr.use_mu, self.down, hops, rs, self.acc, self.clock)
+
+    def check(self):
+        """The common checks, the designated box in the top class (the lowest occupied one
+        where iw decreases), and the tree's totals those of o and iw over the other boxes,
+        to 1e-12 of the sums' peaks (where the designated box holds every particle the sums
+        are set to 0, the tree keeps its round-off)."""
+        super().check()
+        c, kb = self.c, int(self.state[2])
+        end = int(np.flatnonzero(c[1:])[0]) + 1 if self.down else int(np.flatnonzero(c)[-1])
+        require(kb == end, f"the designated class is {kb}, not {end}")
+        rest = c.astype(float)
+        rest[kb] -= 1
+        want = rest @ self.wt[:, :2]
+        tree = self.tree[int(self.state[0])]
+        require(np.all(np.abs(tree - want) <= 1e-12 * (want + self.clock[6:8])),
+                f"tree totals {tree}, state {want}")

@@ -25,6 +25,7 @@ from numba.core import cgutils
 from numba.extending import intrinsic
 
 from ._rng import bits, mul64, peek, uniform
+from ._sampler import Sampler, require
 from ._sums import close, hop_rate, recount, tick
 
 
@@ -201,3 +202,110 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
     close(clock, state, H, T, Tl, So, Si, S_oi, S_mu, clock[6], clock[7], clock[8], clock[9],
            kmax, -1)
     return code
+
+
+PREFETCH_BYTES = 2 ** 20  # prefetch beyond this size of the arrays the draws read (a core's L2)
+
+
+def exponent(w: np.ndarray) -> float | None:
+    """``beta`` when ``w[k] = w[1] k^beta`` for k >= 1 (``w[0]`` ignored), else None; 0 when
+    only k = 1 is given."""
+    if w.size <= 2:
+        return 0.0
+    if not (w[1] > 0 and w[2] > 0):
+        return None
+    beta = float(np.log2(w[2] / w[1]))
+    for exact in (0.0, 1.0):  # constant and linear exactly: no rejection test in the kernel
+        if abs(beta - exact) < 1e-12:
+            beta = exact
+    k = np.arange(1, w.size, dtype=float)
+    return beta if np.allclose(w[1:], w[1] * k ** beta, rtol=1e-12, atol=0) else None
+
+
+def exponents(sr) -> tuple[float | None, float | None]:
+    """Exponents of W_out and W_in on m >= 1 (:func:`exponent`). W_in(N) never acts (a box
+    holding every particle has no other box to receive from), so it is left out."""
+    return exponent(sr.o), exponent(sr.iw[:-1])
+
+
+class Slots(Sampler):
+    """The slots sampler (module docstring) for W_out, W_in = g m^beta, 0 <= beta <= 1.
+
+    State besides the common one (``_sampler.Sampler``): ``n[b]``, the box of every particle
+    ``slot``, the boxes with the empty ones first ``perm`` and its inverse ``pos``, and,
+    when departures are drawn by box (``lists``), each box's particle list
+    ``head``/``nxt``; the envelope lines ``env`` (set at each block's start), the shapes
+    ``h_out``, ``h_in`` (None where the line is exact) and ``ahead`` (prefetch). No box is
+    designated. int32 arrays: the random reads of ``slot`` set the cost at large N.
+    """
+
+    name = "slots"
+
+    def __init__(self, sr, N: int, M: int, n: np.ndarray):
+        self.beta_out, self.beta_in = exponents(sr)
+        iw = sr.iw.copy()
+        if N >= 2:  # W_in(N), never acting, by the same shape, as the kernel's sums take it
+            iw[N] = iw[1] * float(N) ** self.beta_in
+        super().__init__(sr, N, M, n, iw)
+        self.n = n.astype(np.int32)
+        self.slot = np.repeat(np.arange(M, dtype=np.int32), n)  # particles sorted by box
+        self.perm = np.argsort(n > 0, kind="stable").astype(np.int32)
+        self.pos = np.empty(M, dtype=np.int32)
+        self.pos[self.perm] = np.arange(M, dtype=np.int32)
+        # departures drawn by box need the box's particle list to relabel one of them
+        self.lists = self.beta_out < 1.0 and (self.beta_out > 0.0 or self.beta_in > 0.0)
+        self.head = self.nxt = None
+        if self.lists:
+            ends = np.cumsum(n)
+            self.head = np.where(n > 0, ends - n, -1).astype(np.int32)
+            self.nxt = np.arange(1, N + 1, dtype=np.int32)
+            self.nxt[ends[n > 0] - 1] = -1  # the last particle of each box
+        exact = (0.0, 1.0)  # the kernel's rejection tests, None where h is the line itself
+        self.h_out = None if self.beta_out in exact else sr.o / sr.o[1]
+        self.h_in = None if self.beta_in in exact else iw / iw[1]
+        self.env = np.zeros(8)
+        # prefetch the next hop's reads when the arrays the draws read (perm, pos, n, and
+        # slot if a draw picks a particle) exceed a core's L2
+        drawn = 4 * (3 * M + (N if self.beta_out > 0.0 or self.beta_in > 0.0 else 0))
+        self.ahead = drawn > PREFETCH_BYTES
+
+    def _designated(self, kmax: int) -> int:
+        return -1  # rates at most linear: the sums over all boxes keep their precision
+
+    def _open(self):
+        """The envelopes A + B m of m^beta: tangents at the mean occupancy of the occupied
+        boxes."""
+        n0 = self.N / (self.M - self.c[0])
+        for q, beta in ((0, self.beta_out), (2, self.beta_in)):
+            self.env[q: q + 2] = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
+        w = self.env[:4]
+        self.env[4:] = np.divide(1.0, w, out=np.zeros(4), where=w > 0)
+
+    def _run(self, hops: int, rs: np.ndarray) -> int:
+        sr = self.sr
+        return hop_chunk(self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos,
+                         self.env, self.ahead, self.h_out, self.h_in, self.wt, sr.e, sr.pin,
+                         sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, rs, self.acc,
+                         self.clock, self.state)
+
+    def check(self):
+        """The common checks, then the labelled state: c is the histogram of n, every
+        particle's box holds it, the empty boxes lead perm and pos inverts it, and each
+        box's list holds exactly its particles."""
+        super().check()
+        require(self.state[2] == -1, "slots designates no box")
+        n, M = self.n, self.M
+        require(np.array_equal(self.c, np.bincount(n, minlength=self.N + 1)), "c is not n's histogram")
+        require(np.array_equal(np.bincount(self.slot, minlength=M), n), "slot disagrees with n")
+        require(np.array_equal(self.pos[self.perm], np.arange(M)), "pos does not invert perm")
+        Z = self.c[0]
+        require(np.all(n[self.perm[:Z]] == 0) and np.all(n[self.perm[Z:]] > 0),
+                "the empty boxes do not lead perm")
+        if self.lists:
+            for b in range(M):
+                members, p = [], self.head[b]
+                while p >= 0:
+                    members.append(p)
+                    p = self.nxt[p]
+                require(len(members) == n[b] and np.all(self.slot[members] == b),
+                        f"box {b}'s list does not hold its particles")

@@ -14,7 +14,9 @@ import numpy as np
 
 from langevin.stats import block_stderr
 
-from . import _bands, _fenwick_sampler, _rng, _slots
+from ._bands import Bands, bands
+from ._fenwick_sampler import Fenwick
+from ._slots import Slots, exponents
 from .rates import RateError, RateModel, make
 
 
@@ -141,39 +143,8 @@ def _placement(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
     return rng.multinomial(N, np.full(M, 1.0 / M)).astype(np.int64)
 
 
-def _exponent(w: np.ndarray) -> float | None:
-    """``beta`` when ``w[k] = w[1] k^beta`` for k >= 1 (``w[0]`` ignored), else None; 0 when
-    only k = 1 is given."""
-    if w.size <= 2:
-        return 0.0
-    if not (w[1] > 0 and w[2] > 0):
-        return None
-    beta = float(np.log2(w[2] / w[1]))
-    for exact in (0.0, 1.0):  # constant and linear exactly: no rejection test in the kernel
-        if abs(beta - exact) < 1e-12:
-            beta = exact
-    k = np.arange(1, w.size, dtype=float)
-    return beta if np.allclose(w[1:], w[1] * k ** beta, rtol=1e-12, atol=0) else None
-
-
-def _exponents(sr: SeparableRates) -> tuple[float | None, float | None]:
-    """Exponents of W_out and W_in on m >= 1 (:func:`_exponent`). W_in(N) never acts (a box
-    holding every particle has no other box to receive from), so it is left out."""
-    return _exponent(sr.o), _exponent(sr.iw[:-1])
-
-
 SAMPLERS = ("auto", "slots", "bands", "fenwick")
-PREFETCH_BYTES = 2 ** 20  # slots prefetches beyond this size of the arrays its draws read
-BAND_RATIO = 1.25  # occupancy bands of the "bands" sampler: k = 1..4 each alone, then this ratio
-
-
-def bands(N: int) -> np.ndarray:
-    """``seg[k]``, the band of class k = 0..N for the bands sampler: 0 for the empty boxes,
-    1..4 for k = 1..4, then bands [lo, ceil(1.25 lo)) (``_bands.hop_chunk``)."""
-    lo = [1, 2, 3, 4]
-    while lo[-1] < N:
-        lo.append(max(lo[-1] + 1, int(np.ceil(lo[-1] * BAND_RATIO))))
-    return np.searchsorted(lo, np.arange(N + 1), side="right").astype(np.int64)
+KINDS = {kind.name: kind for kind in (Slots, Bands, Fenwick)}
 
 
 def _band_shares(sr: SeparableRates) -> float:
@@ -211,7 +182,7 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     M < 5*10^3); else Fenwick."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
-    shapes = _exponents(sr)
+    shapes = exponents(sr)
     fits = all(b is not None and 0.0 <= b <= 1.0 for b in shapes)
     if sampler == "slots" and not fits:
         out, into = ("neither" if b is None else f"m^{b:g}" for b in shapes)
@@ -235,16 +206,12 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
 
 
 class Hopper:
-    """The state of one Gillespie run and the kernel that advances it.
+    """One Gillespie run: the rates, the kernels' generator state and a sampler
+    (``_sampler.Sampler``: its state and kernel), chosen by :func:`sampler_for`.
 
-    ``c[k]``: boxes holding k particles; with ``sampler = "slots"`` also the labelled
-    boxes (``n``, the box of every particle ``slot``, the empty boxes first in ``perm``,
-    and, when departures are drawn by box, each box's particle list ``head``/``nxt``);
-    with ``"bands"`` the occupancies ``n`` sorted by band (segments from ``bstart``, band
-    ``seg[k]`` of class k; a box is its place in ``n``), the band envelopes ``E``, shares
-    ``pa`` and unit tables (``_bands.hop_chunk``). :meth:`start` opens a
-    block of hops (running sums reset), :meth:`advance` runs hops, :meth:`averages` closes
-    the block.
+    :meth:`start` opens a block of hops (running sums reset), :meth:`advance` runs hops,
+    :meth:`averages` closes the block; ``sampler`` holds the state (``sampler.c[k]``: boxes
+    holding k particles).
     """
 
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
@@ -254,143 +221,29 @@ class Hopper:
         self.rs = rng.integers(0, 2 ** 64, size=4, dtype=np.uint64, endpoint=False)
         if not self.rs.any():
             self.rs[0] = 1
-        self.n = n
-        self.c = c = np.bincount(n, minlength=N + 1).astype(np.int64)
-        self.sr = sr = separable(model, N, M)
-        self.sampler = sampler_for(sr, sampler)
-        if self.sampler == "slots":  # int32: the random reads of slot set the cost at large N
-            self.n = n.astype(np.int32)
-            self.slot = np.repeat(np.arange(M, dtype=np.int32), n)  # particles sorted by box
-            self.perm = np.argsort(n > 0, kind="stable").astype(np.int32)
-            self.pos = np.empty(M, dtype=np.int32)
-            self.pos[self.perm] = np.arange(M, dtype=np.int32)
-            self.beta_out, self.beta_in = _exponents(sr)
-            # departures drawn by box need the box's particle list to relabel one of them
-            self.lists = self.beta_out < 1.0 and (self.beta_out > 0.0 or self.beta_in > 0.0)
-            self.head = self.nxt = None
-            if self.lists:
-                ends = np.cumsum(n)
-                self.head = np.where(n > 0, ends - n, -1).astype(np.int32)
-                self.nxt = np.arange(1, N + 1, dtype=np.int32)
-                self.nxt[ends[n > 0] - 1] = -1  # the last particle of each box
-            if N >= 2:  # extend W_in(N) (never acting) by the same shape, as the kernel's sums do
-                sr.iw[N] = sr.iw[1] * float(N) ** self.beta_in
-            exact = (0.0, 1.0)  # the kernel's rejection tests, None where h is the line itself
-            self.h_out = None if self.beta_out in exact else sr.o / sr.o[1]
-            self.h_in = None if self.beta_in in exact else sr.iw / sr.iw[1]
-            self.env = np.zeros(8)
-            # prefetch the next hop's reads when the arrays the draws read (perm, pos, n, and
-            # slot if a draw picks a particle) exceed a core's L2 (benchmarks/boxes.md)
-            drawn = 4 * (3 * M + (N if self.beta_out > 0.0 or self.beta_in > 0.0 else 0))
-            self.ahead = drawn > PREFETCH_BYTES
-        elif self.sampler == "bands":
-            self.n = np.sort(n).astype(np.int32)  # by band: a box is its place (exchangeable)
-            self.seg = seg = bands(N)
-            G = int(seg[-1])
-            self.bstart = np.zeros(G + 2, dtype=np.int64)
-            self.bstart[1:] = np.cumsum(np.bincount(seg[n], minlength=G + 1))
-            # one unit table serves both draws when W_in is W_out's shape times a constant
-            # (W_in(N), which never acts, then extended by it, as the kernel's sums do)
-            r = sr.iw[1:N].sum() / sr.o[1:N].sum() if N >= 2 else 1.0
-            self.nq = 1 if np.allclose(sr.iw[1:N], r * sr.o[1:N], rtol=1e-12, atol=0) else 2
-            if self.nq == 1:
-                sr.iw[N] = r * sr.o[N]
-            w = np.column_stack((sr.o, sr.iw))
-            self.E = np.zeros((G + 1, 4))  # band envelopes of (o, iw) and their inverses
-            self.E[1:, :2] = np.maximum.reduceat(w[1:], np.flatnonzero(np.diff(seg)))
-            np.divide(1.0, self.E[:, :2], out=self.E[:, 2:], where=self.E[:, :2] > 0)
-            Es = self.E[seg, :2]
-            # the shares w / E as thresholds of 63-bit uniforms (_rng.SCALE63)
-            pa = np.divide(w, Es, out=np.zeros_like(w), where=Es > 0)
-            self.pa = (pa * _rng.SCALE63).astype(np.uint64)
-            # units: the power of two at or above 16 per band (half used at a build)
-            U = 1 << int(np.ceil(np.log2(16 * G)))
-            self.owner = np.zeros((2, U), dtype=np.int32)
-            self.upos = np.zeros(2, dtype=np.int64)
-            self.nun = np.zeros((2, G + 1), dtype=np.int64)
-            self.C = np.zeros((2, G + 1), dtype=np.int64)
-            self.rho = np.zeros((2, G + 1), dtype=np.uint64)
-            self.wu = np.zeros(4)
-            # table builds, band updates, departure draws, hops with a box out of the bands
-            self.stats = np.zeros(4, dtype=np.int64)
-        self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
-        # the Fenwick tree, grown with k_max up to capmax (only the Fenwick sampler uses it)
-        self.tree = np.zeros((self.capmax + 1 if self.sampler == "fenwick" else 1, 2))
-        # per class (_sums): on the hop clock, on the time clock, the time of its last change
-        self.acc = np.zeros((N + 1, 4))
-        self.state = np.zeros(3, dtype=np.int64)  # tree size, k_max, the designated box's class
-        # hops, time, the sums (_sums.recount), their peaks, and time's rounding error
-        self.clock = np.zeros(11)
-        self.wt = np.column_stack((sr.o, sr.iw, sr.o * sr.iw, sr.kb))  # (o, iw, o iw, kb)[k]
-        # the designated box of the sums (_sums.designate) where iw is largest: in the
-        # lowest occupied class where iw decreases in m (1 <= m < N), else in the top class
-        # (None else: the kernels compile the other rule out)
-        step = np.diff(sr.iw[1:N])
-        self.down = True if step.size and np.all(step <= 0) and np.any(step < 0) else None
-        self.touched = int(np.flatnonzero(c)[-1])  # classes above were never occupied
+        sr = separable(model, N, M)
+        self.sampler = KINDS[sampler_for(sr, sampler)](sr, N, M, n)
+        self.c = self.sampler.c
 
     @property
     def k_max(self) -> int:
         """The largest occupancy seen in the current block."""
-        return int(self.state[1])
+        return self.sampler.k_max
 
     def start(self):
-        """Open a block: O(k_max), only the classes and tree rows ever written are reset.
-        The sums are summed anew, a box of the top class designated (of the lowest occupied
-        one where iw decreases; none for slots: _sums.designate)."""
-        c = self.c
-        kmax = int(np.flatnonzero(c[: self.touched + 1])[-1])
-        cap = min(1 << int(np.ceil(np.log2(max(kmax + 1, 2)))), self.capmax)
-        fenwick = self.sampler == "fenwick"
-        if fenwick:
-            self.tree[: max(cap, int(self.state[0])) + 1] = 0.0
-        if self.sampler == "slots":  # (slots designates no box)
-            kb = -1
-        else:  # the top class, or the lowest occupied one where iw decreases
-            kb = int(np.flatnonzero(c[1:])[0]) + 1 if self.down else kmax
-        self.clock[2:6] = _fenwick_sampler.refresh(c, self.tree, cap if fenwick else 0, kmax, kb, self.wt)
-        self.clock[6:10] = self.clock[2:6]
-        if self.sampler == "slots":  # envelopes A + B m of m^beta: tangents at the mean
-            # occupancy of the occupied boxes
-            n0 = self.N / (self.M - c[0])
-            for q, beta in ((0, self.beta_out), (2, self.beta_in)):
-                self.env[q: q + 2] = (1.0 - beta) * n0 ** beta, beta * n0 ** (beta - 1.0)
-            w = self.env[:4]
-            self.env[4:] = np.divide(1.0, w, out=np.zeros(4), where=w > 0)
-        self.state[:] = (cap, kmax, kb)
-        self.clock[:2] = self.clock[10] = 0.0
-        self.acc[: self.touched + 2] = 0.0
+        """Open a block: O(k_max) (``_sampler.Sampler.start``)."""
+        self.sampler.start()
 
     def advance(self, hops: int):
-        """Run ``hops`` hops."""
-        sr = self.sr
-        if self.sampler == "slots":
-            code = _slots.hop_chunk(
-                self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
-                self.ahead, self.h_out, self.h_in, self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in,
-                sr.p_out, sr.use_mu, hops, self.rs, self.acc, self.clock, self.state)
-        elif self.sampler == "bands":
-            code = _bands.hop_chunk(
-                self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
-                self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
-                sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down, hops, self.rs,
-                self.acc, self.clock, self.state, self.stats)
-        else:
-            code = _fenwick_sampler.hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin,
-                                      sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down,
-                                      hops, self.rs, self.acc, self.clock)
-        self.touched = max(self.touched, self.k_max)
-        if code < 0:
+        """Run ``hops`` hops; RateError where the total hop rate vanished."""
+        if self.sampler.advance(hops, self.rs) < 0:
             raise RateError(f"rates {self.model.name!r}: the total hop rate vanished (absorbing "
                             f"state with {self.c[0]} empty boxes)")
 
     def averages(self) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Close the block: ``(sum_h, sum_t, hops, time)``, the box counts of the classes
         0..k_max summed over hops and integrated over the mean time."""
-        top = self.k_max + 1
-        H, T, Tl = self.clock[0], self.clock[1], self.clock[10]
-        c, acc = self.c[:top], self.acc[:top]
-        return acc[:, 0] + c * H, acc[:, 1] + c * ((T - acc[:, 2]) + (Tl - acc[:, 3])), H, T + Tl
+        return self.sampler.averages()
 
 
 #: hops per kernel call: about 0.4 s at 1e7 hops/s, the longest an interrupt waits

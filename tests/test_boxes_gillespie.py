@@ -95,46 +95,18 @@ def test_sampler_choice(rates, beta, N, M, auto, slots_apply):
         boxes.simulate(rates, 20, 5, 1000, beta=beta, sampler="direct")
 
 
-def _check_sums(run):
-    """The kernel's running sums against the state: the sums of o, iw and o iw over every box
-    but one of the designated class (occupied; the top class but for bands, whose designated
-    box may be the one it took out of the tables; slots designates none) and of the mu
-    weights over all, to rtol
-    1e-12, exactly 0 where the designated box holds every particle; Fenwick's tree totals
-    are the first two."""
-    c, kb, wt = run.c, int(run.state[2]), run.wt
-    top = int(np.flatnonzero(c)[-1])
-    rest = c.astype(float)
-    if run.sampler == "slots":  # (no box designated: sums over all)
-        assert kb == -1
-    else:  # the top class, or the lowest occupied one where iw decreases
-        end = int(np.flatnonzero(c[1:])[0]) + 1 if run.down else top
-        assert c[kb] >= 1 and (kb == end or run.sampler == "bands")
-        rest[kb] -= 1
-    want = np.r_[rest @ wt[:, :3], c @ wt[:, 3]]
-    got = run.clock[2:6]
-    assert np.allclose(got, want, rtol=1e-12, atol=0), (got, want)
-    assert np.array_equal(got[:3] == 0, want[:3] == 0)
-    if run.sampler == "fenwick":  # (to 1e-12 of the sums' peaks: where the designated box
-        # holds every particle the sums are set to 0, the tree keeps its round-off)
-        tree = run.tree[int(run.state[0])]
-        assert np.all(np.abs(tree - want[:2]) <= 1e-12 * (want[:2] + run.clock[6:8])), (tree, want)
-
-
 def _run_hopper(rates, beta, N, M, seed, sampler, blocks=4):
-    """A Hopper after ``blocks`` blocks of 25 000 hops from uniform placement, its sums
-    checked after each (:func:`_check_sums`)."""
+    """A Hopper after ``blocks`` blocks of 25 000 hops from uniform placement, its state
+    checked after each (``Sampler.check``: the running sums against the state to rtol
+    1e-12, the designated box's class, Fenwick's tree totals, the samplers' own state)."""
     rng = np.random.default_rng(seed)
     run = gillespie.Hopper(boxes.make(rates, beta).bind(N, M), N, M, gillespie._placement(N, M, rng),
                            rng, sampler)
+    assert run.sampler.name == sampler
     for _ in range(blocks):
         run.start()
         run.advance(25_000)
-        _check_sums(run)
-    if sampler != "fenwick":  # (Fenwick keeps only c)
-        assert np.array_equal(run.c, np.bincount(run.n, minlength=N + 1))
-    if sampler == "slots":
-        assert np.array_equal(run.pos[run.perm], np.arange(M))
+        run.sampler.check()
     return run
 
 
@@ -148,7 +120,7 @@ def test_sums_stay_exact_in_a_condensate(sampler):
     run = _run_hopper("power", 6.0, 2000, 10, 3, sampler, blocks=40)
     assert run.c[0] == 0 and np.flatnonzero(run.c)[-1] > 500
     run = _run_hopper(DECREASING, None, 200, 5, 4, sampler, blocks=10)
-    assert run.down is True
+    assert run.sampler.down is True
 
 
 @pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.5), (CONST_OUT_LINEAR_IN, None)])
@@ -156,20 +128,8 @@ def test_slots_state_stays_consistent(rates, beta):
     """After 10^5 hops (seed 7, N = 60, M = 25) the labelled state agrees with itself: c is
     the histogram of n, every particle's box holds it (bincount of slot = n), the empty
     boxes lead perm and pos inverts it, and each box's list holds exactly its particles."""
-    M = 25
-    run = _run_hopper(rates, beta, 60, M, 7, "slots")  # checks c and pos
-    n = run.n
-    assert np.array_equal(np.bincount(run.slot, minlength=M), n)
-    Z = run.c[0]
-    assert np.all(n[run.perm[:Z]] == 0) and np.all(n[run.perm[Z:]] > 0)
-    if run.lists:
-        for b in range(M):
-            members, p = [], run.head[b]
-            while p >= 0:
-                members.append(p)
-                p = run.nxt[p]
-            assert len(members) == n[b] and np.all(run.slot[members] == b)
-    assert run.lists == (rates != "biased")
+    run = _run_hopper(rates, beta, 60, 25, 7, "slots")  # Slots.check: all of these
+    assert run.sampler.lists == (rates != "biased")
 
 
 @pytest.mark.parametrize("rates, beta, nq", [("power", 1.5, 1), ("biased", None, 1),
@@ -180,12 +140,10 @@ def test_bands_state_stays_consistent(rates, beta, nq):
     band's segment (from bstart, the empty boxes first; a box taken out of the bands is put
     back when a call ends), the tables were built more than once and updated band by band
     in between, and (without a big box) they draw each box by its weight."""
-    M = 25
-    run = _run_hopper(rates, beta, 200, M, 8, "bands")  # checks c
-    assert run.nq == nq and run.k_max > 12
-    assert np.array_equal(run.seg[run.n], np.repeat(np.arange(run.E.shape[0]), np.diff(run.bstart)))
-    assert run.bstart[-1] == M
-    assert run.stats[0] > 4 and run.stats[1] > run.stats[0] and run.stats[2] >= 10 ** 5
+    run = _run_hopper(rates, beta, 200, 25, 8, "bands")  # Bands.check: c, n and the segments
+    s = run.sampler
+    assert s.nq == nq and run.k_max > 12
+    assert s.stats[0] > 4 and s.stats[1] > s.stats[0] and s.stats[2] >= 10 ** 5
     if rates != "power":  # (at power(1.5) a box may hold most of the weight: out of the tables)
         for _ in range(20):  # a box holds more than half the weight in a few per cent of the hops
             if _no_big_box(run):
@@ -332,12 +290,13 @@ def _check_unit_tables(run):
     w(n_b) / (upos wu) for departure, and for landing (its own table, or departure's when W_in
     is W_out's shape times r: then w_in(n_b) / (r upos wu)), to round-off; every band's slots
     hold its boxes, and the owners count each band's units."""
+    run = run.sampler
     G = run.E.shape[0] - 1
     count = np.diff(run.bstart)
     band = np.repeat(np.arange(G + 1), count)
     occ = band > 0
     s, k = band[occ], run.n[occ]
-    for col, w in ((0, run.sr.o), (1, run.sr.iw)):
+    for col, w in ((0, run.wt[:, 0]), (1, run.wt[:, 1])):
         q = min(col, run.nq - 1)
         upos = run.upos[q]
         units = np.bincount(run.owner[q, :upos], minlength=G + 1)
@@ -353,7 +312,7 @@ def _check_unit_tables(run):
 
 def _no_big_box(run):
     """No box holds more than half the departure weight (else it is out of the tables)."""
-    o = run.sr.o[run.n]
+    o = run.sampler.wt[run.sampler.n, 0]
     return not o.max() > 0.5 * o.sum()
 
 
@@ -361,14 +320,16 @@ def _no_big_box(run):
        model=st.sampled_from([("power", 1.5), ("biased", None), ({"W_in": "1/M", "W_out": "(m + 1)/N"}, None)]))
 def test_unit_tables_draw_each_box_with_its_weight(N, M, seed, model):
     """Tables built for a random placement (a zero-hop call) draw every box exactly by its
-    weight (:func:`_check_unit_tables`), one table for power and biased, two for (m + 1)/N."""
+    weight (:func:`_check_unit_tables`), one table for power and biased, two for (m + 1)/N
+    from N = 3."""
     rng = np.random.default_rng(seed)
     run = gillespie.Hopper(boxes.make(*model).bind(N, M), N, M, gillespie._placement(N, M, rng), rng,
                            "bands")
     assume(_no_big_box(run))
     run.start()
     run.advance(0)
-    assert run.stats[0] == 1 and run.nq == (2 if isinstance(model[0], dict) else 1)
+    # (for N <= 2 only W_in(1) acts: any W_in is W_out's shape times a constant there)
+    assert run.sampler.stats[0] == 1 and run.sampler.nq == (2 if isinstance(model[0], dict) and N > 2 else 1)
     _check_unit_tables(run)
 
 
@@ -390,13 +351,14 @@ def test_prefetch_changes_no_value(rates, beta):
         rng = np.random.default_rng(9)
         run = gillespie.Hopper(boxes.make(rates, beta).bind(60, 25), 60, 25,
                                gillespie._placement(60, 25, rng), rng, "slots")
-        run.ahead = ahead
+        run.sampler.ahead = ahead
         run.start()
         run.advance(100_000)
         runs.append(run)
     a, b = runs
-    for name in ("c", "n", "slot", "perm", "acc", "clock", "rs"):
-        assert np.array_equal(getattr(a, name), getattr(b, name)), name
+    assert np.array_equal(a.rs, b.rs)
+    for name in ("c", "n", "slot", "perm", "acc", "clock"):
+        assert np.array_equal(getattr(a.sampler, name), getattr(b.sampler, name)), name
 
 
 @pytest.mark.parametrize("rates, N, M, ahead", [
@@ -409,7 +371,7 @@ def test_prefetch_where_the_drawn_arrays_exceed_the_cache(rates, N, M, ahead):
     rng = np.random.default_rng(0)
     run = gillespie.Hopper(boxes.make(rates).bind(N, M), N, M, gillespie._placement(N, M, rng), rng,
                            "slots")
-    assert run.ahead == ahead
+    assert run.sampler.ahead == ahead
 
 
 @pytest.mark.parametrize("beta, sampler, bins", [(0.3, "slots", 50), (0.7, "slots", 50),
@@ -498,3 +460,19 @@ def test_bad_input_is_refused_before_work():
     with pytest.raises(boxes.RateError, match="separable"):
         boxes.simulate({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))",
                         "W_out": "m/N + P0*m**2/N**2"}, 20, 10, 1000)
+
+
+@pytest.mark.parametrize("rates, beta, kind", [("power", 0.5, "slots"), ("biased", None, "bands"),
+                                               ("power", 1.5, "fenwick")])
+def test_a_sampler_leaves_the_rates_it_was_given_as_they_were(rates, beta, kind):
+    """A sampler built from separable rates and run (seed 5, N = 60, M = 25, 10^4 hops)
+    leaves their arrays as they were; what it extends (W_in(N)) is its own copy."""
+    rng = np.random.default_rng(5)
+    sr = gillespie.separable(boxes.make(rates, beta).bind(60, 25), 60, 25)
+    before = {name: np.copy(getattr(sr, name)) for name in ("o", "iw", "kb", "e", "pin", "pout")}
+    sampler = gillespie.KINDS[kind](sr, 60, 25, gillespie._placement(60, 25, rng))
+    sampler.start()
+    assert sampler.advance(10_000, np.array([1, 2, 3, 4], dtype=np.uint64)) == 0
+    sampler.check()
+    for name, value in before.items():
+        assert np.array_equal(getattr(sr, name), value), name
