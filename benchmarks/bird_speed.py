@@ -60,7 +60,7 @@ def _floor(n_steps, N, d, rng):
 
 def make(d, N):
     return Bird(d=d, N=N, L=N ** (1 / d), tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5,
-                l=RANGE[d], kernel="paper", seed=1)
+                l=RANGE[d], kernel="paper", rng=1)
 
 
 def throughput(quick):
@@ -97,7 +97,7 @@ def memory():
         print(f"| {d} | 1e+05 | {total / sim.N:.0f} |")
     code = ("import sys, resource; sys.path.insert(0, %r)\n"
             "from langevin.bird import Bird\n"
-            "s = Bird(d=3, N=10**6, L=100.0, tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5, l=0.8, seed=1)\n"
+            "s = Bird(d=3, N=10**6, L=100.0, tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5, l=0.8, rng=1)\n"
             "s.advance(5)\n"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)") % __file__.rsplit("/benchmarks/", 1)[0]
     rss = int(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
@@ -143,7 +143,7 @@ def stress():
                                     (1000, 2, 10 ** 5, "none"), (1000, 2, 10 ** 5, "kicks")):
         sim = Bird(d=d, N=N, L=N ** (1 / d), tau=1.0, T_F=1.0, r=0.9 if thermostat == "none" else 0.5,
                    dt=0.01, tau_c=0.5, l=RANGE[d] if N > 2 else 10.0, kernel="paper",
-                   thermostat=thermostat, T0=1.0, seed=4)
+                   thermostat=thermostat, T0=1.0, rng=4)
         if thermostat == "kicks":       # the first step removes the initial momentum
             sim.advance(1)
         p0 = sim.v.sum(axis=0).copy()
@@ -176,7 +176,7 @@ def boltzmann_limit(N=2000, tau=1.0, tau_c=0.5, r=0.5, d=2, T_F=1.0):
     dts, errs, a2_errs = [], [], []
     for dt in (0.08, 0.04, 0.02, 0.01, 0.005):
         sim = Bird(d=d, N=N, L=N ** (1 / d), tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c,
-                   l=10 * N ** (1 / d), kernel="maxwell", T0=T_star, seed=7)
+                   l=10 * N ** (1 / d), kernel="maxwell", T0=T_star, rng=7)
         t0 = time.process_time()
         sim.advance(int(round(5.0 / dt)))
         n = max(1, int(round(0.5 / dt)))
@@ -223,7 +223,7 @@ def boltzmann_point(ref, leg, N, L, l, dt, t_run, seed, burn=3.0, every=0.5, bin
     h_b (Gaussian) and from the spread of the s_b^2 estimates (2/15 relative variance)."""
     d = ref.d
     sim = Bird(d=d, N=N, L=L, tau=ref.tau, T_F=ref.T_F, r=ref.r, dt=dt, tau_c=ref.tau_c, l=l,
-               kernel="maxwell", T0=ref.T, seed=seed)
+               kernel="maxwell", T0=ref.T, rng=seed)
     hist = VelocityPdf(bins, 4.0, math.sqrt(ref.T))
     n = max(1, int(round(every / dt)))
     t0 = time.process_time()

@@ -43,7 +43,7 @@ def main(argv=None):
     rows = []
     for regime, kw in REGIMES.items():
         for N in sizes:
-            sim = Ring(N=N, dt=0.01, seed=1, **kw)
+            sim = Ring(N=N, dt=0.01, rng=1, **kw)
             sim.advance(int(20 / 0.01) if N <= 10_000 else 100)   # relax into the regime
             n = max(1, int(work / N))
             sim.advance(n)                                    # compiled and warm

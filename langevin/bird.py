@@ -37,6 +37,7 @@ import numpy as np
 
 from . import _bird_kernels as K
 from .base import Chunk, ParticleModel
+from .rng import seed_sequence
 from .thermostats import THERMOSTATS, coefficients
 
 #: largest cell grid, in cells per particle, a hard-sphere run may ask for (memory)
@@ -140,12 +141,13 @@ class Bird(ParticleModel):
     T0 : float, optional
         Initial temperature per component (default T_F): velocities Gaussian, positions
         uniform.
-    seed : int or numpy.random.SeedSequence
-        Root of the two streams spawned from it: initial state, dynamics.
+    rng : None, int, numpy.random.SeedSequence or Generator
+        Root of the two streams spawned from it, initial state and dynamics
+        (:mod:`langevin.rng`).
     """
 
     def __init__(self, *, d, N, L, tau, T_F, r, dt, tau_c, l, kernel="paper", sigma=1.0,
-                 thermostat="langevin", T0=None, seed=0):
+                 thermostat="langevin", T0=None, rng=None):
         validate(d=d, N=N, L=L, tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c, l=l,
                  kernel=kernel, sigma=sigma, thermostat=thermostat, T0=T0)
         self.d, self.N, self.L = int(d), int(N), float(L)
@@ -153,8 +155,7 @@ class Bird(ParticleModel):
         self.tau_c, self.l, self.kernel, self.sigma = float(tau_c), float(l), kernel, float(sigma)
         self.thermostat = thermostat
         self.T0 = self.T_F if T0 is None else float(T0)
-        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-        init, dyn = (np.random.default_rng(s) for s in ss.spawn(2))
+        init, dyn = (np.random.default_rng(s) for s in seed_sequence(rng).spawn(2))
         self.x = init.random((self.N, self.d)) * self.L
         self.v = init.standard_normal((self.N, self.d)) * math.sqrt(self.T0)
         self.rng = dyn

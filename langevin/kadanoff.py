@@ -18,6 +18,7 @@ from . import _kadanoff_kernels as K
 from ._ring_kernels import empty_heap
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .params import Param, validate_table
+from .rng import seed_sequence
 
 PARAMS = {
     "N": Param(int, low=1, doc="number of rods"),
@@ -34,12 +35,12 @@ PARAMS = {
 
 
 class Kadanoff(ParticleModel):
-    """Keyword arguments: the entries of :data:`PARAMS`, plus ``seed`` (int or SeedSequence)
+    """Keyword arguments: the entries of :data:`PARAMS`, plus ``rng`` (:mod:`langevin.rng`)
     and ``dt``, the time covered by one ``advance`` unit (default L/(N sqrt(T_wall)))."""
 
     d = 1
 
-    def __init__(self, *, seed=0, dt=None, **params):
+    def __init__(self, *, rng=None, dt=None, **params):
         p = validate_table("Kadanoff", params, PARAMS)
         self.params = p
         self.N, self.L, self.r, self.T_wall, self.tc = p["N"], p["L"], p["r"], p["T_wall"], p["tc"]
@@ -48,8 +49,7 @@ class Kadanoff(ParticleModel):
         self.collapse_dt = p["collapse_dt"] or 1e-9 * scale
         self.max_run = p["max_particle_collisions"]
         self.dt = dt
-        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-        init, dyn = ss.spawn(2)
+        init, dyn = seed_sequence(rng).spawn(2)
         g = np.random.default_rng(init)
         self.x = np.sort(g.uniform(0.0, self.L, self.N))
         self.v = math.sqrt(T0) * g.standard_normal(self.N)

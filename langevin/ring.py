@@ -29,6 +29,7 @@ import numpy as np
 from . import _ring_kernels as K
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .params import Param, ParameterError, validate_table
+from .rng import seed_sequence
 from .thermostats import THERMOSTATS, coefficients, free_flight
 
 PARAMS = {
@@ -63,9 +64,9 @@ def check(params: dict) -> None:
 
 
 class Ring(ParticleModel):
-    """The driven ring. Keyword arguments are the entries of :data:`PARAMS`, plus ``seed``
-    (int or ``np.random.SeedSequence``: the initial state and the dynamics use two streams
-    spawned from it).
+    """The driven ring. Keyword arguments are the entries of :data:`PARAMS`, plus ``rng``
+    (None, int, ``np.random.SeedSequence`` or Generator, :mod:`langevin.rng`: the initial
+    state and the dynamics use two streams spawned from it).
 
     The initial state is N independent uniform positions and Gaussian velocities of
     variance T0 (centre-of-mass velocity removed for ``kicks`` and ``none``, which conserve
@@ -74,7 +75,7 @@ class Ring(ParticleModel):
 
     d = 1
 
-    def __init__(self, *, seed=0, **params):
+    def __init__(self, *, rng=None, **params):
         p = validate_table("Ring", params, PARAMS)
         check(p)
         self.params = p
@@ -86,8 +87,7 @@ class Ring(ParticleModel):
         self.tc = p["tc"]
         self.max_step = p["max_collisions"] or 100 * self.N + 10_000
         self.max_particle = p["max_particle_collisions"]
-        ss = seed if isinstance(seed, np.random.SeedSequence) else np.random.SeedSequence(seed)
-        init, dyn = ss.spawn(2)
+        init, dyn = seed_sequence(rng).spawn(2)
         g = np.random.default_rng(init)
         self.x = np.sort(g.uniform(0.0, self.L, self.N))
         self.v = math.sqrt(self.T0) * g.standard_normal(self.N)

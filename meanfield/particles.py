@@ -41,6 +41,7 @@ from typing import Callable
 import numpy as np
 
 from langevin import thermostats
+from langevin.rng import generator
 
 from . import _kernels
 from .forces import Force
@@ -187,10 +188,12 @@ class Stepper:
         mean_field_force(k2, self.force, self.method, self.bins, out=k1)
         _kernels.axpy(v, self.h, k1, v)
 
-    def advance(self, v: np.ndarray, n_steps: int, rng: np.random.Generator) -> None:
-        """``n_steps`` steps in place, the inner half steps merged (one normal per step)."""
+    def advance(self, v: np.ndarray, n_steps: int, rng=None) -> None:
+        """``n_steps`` steps in place, the inner half steps merged (one normal per step);
+        ``rng`` as in :mod:`langevin.rng` (pass a Generator to continue one stream)."""
         if n_steps <= 0:
             return
+        rng = generator(rng)
         k1, k2 = np.empty_like(v), np.empty_like(v)
         thermostats.apply(v, *self.half, False, rng)
         for k in range(n_steps):
@@ -239,13 +242,15 @@ def linear_stationary_variance(gamma: float, h: float, tau: float, T_F: float,
     return T_F * inv_n + (1.0 - inv_n) * var_w
 
 
-def simulate(v: np.ndarray, stepper: Stepper, rng: np.random.Generator, *, burn_in_steps: int,
+def simulate(v: np.ndarray, stepper: Stepper, rng=None, *, burn_in_steps: int,
              n_samples: int, every: int, on_sample: Callable[[np.ndarray], None],
              progress=None) -> int:
     """Burn in, then call ``on_sample(v)`` every ``every`` steps ``n_samples`` times.
 
-    Polls ``progress.stop`` between chunks; returns the number of samples taken.
+    ``rng`` is None, an int, a SeedSequence or a Generator (:mod:`langevin.rng`). Polls
+    ``progress.stop`` between chunks; returns the number of samples taken.
     """
+    rng = generator(rng)
     if progress is not None:
         progress.total = burn_in_steps + n_samples * every
         progress.label = "meanfield particles"

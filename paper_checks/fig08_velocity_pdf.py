@@ -27,7 +27,7 @@ def run(size, out):
     check = Check("fig08_velocity_pdf", TITLE, size)
     pdfs = {}
     for name, p in CASES.items():
-        sim = Ring(N=200, tau=p["tau"], r=p["r"], dt=p["dt"], tc=1e-5, seed=8)
+        sim = Ring(N=200, tau=p["tau"], r=p["r"], dt=p["dt"], tc=1e-5, rng=8)
         sim.advance(int(200 / p["dt"]))
         m = np.empty((samples, 2))
         vs = []

@@ -68,7 +68,7 @@ def box_runs(d, N, tau_c, l, M, burn_in, duration, samples, dt=0.01, seed=1):
     out = {}
     for regime, tau, r in REGIMES:
         sim = Bird(d=d, N=N, L=L, tau=tau, T_F=1.0, r=r, dt=dt, tau_c=tau_c, l=l,
-                   seed=np.random.SeedSequence(seed))
+                   rng=np.random.SeedSequence(seed))
         every = duration / samples
         n_chunks = max(1, int(round(duration / (chunk_steps(sim, every) * sim.dt))))
         obs = {"density_pdf": S.DensityPdf(L, M, N, n_chunks),

@@ -52,7 +52,7 @@ def check(params: dict) -> None:
 
 
 def _run(scene, progress):
-    sim = Bird(seed=scene.seed_sequence(), **_resolved(scene.params))
+    sim = Bird(rng=scene.seed_sequence(), **_resolved(scene.params))
     return particles.run(scene, progress, sim, extra=spatial.extra(per_collision=1))
 
 

@@ -93,9 +93,8 @@ def _law(scene, progress):
     p = scene.params
     N, M, beta, avg = p["N"], p["M"], p["beta"], p["average"]
     if p["method"] == "gillespie":
-        rng = np.random.default_rng(scene.seed_sequence().spawn(1)[0])
         res = boxes.simulate(p["rates"], N, M, p["hops"], beta=beta, burn_in=p["burn_in"],
-                             rng=rng, progress=progress, sampler=p["sampler"])
+                             rng=scene.seed_sequence(), progress=progress, sampler=p["sampler"])
         P, se = res.f(avg)
         chunks = res.chunk_hop.shape[0]
         if res.hops and np.isnan(se).all():

@@ -8,7 +8,7 @@ from .scene import Model
 
 
 def _run(scene, progress):
-    sim = Kadanoff(seed=scene.seed_sequence(), **scene.params)
+    sim = Kadanoff(rng=scene.seed_sequence(), **scene.params)
     return particles.run(scene, progress, sim)
 
 

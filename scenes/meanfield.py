@@ -19,6 +19,7 @@ import math
 import numpy as np
 
 from langevin.expression import ExpressionError
+from langevin.rng import generator
 from langevin.stats import block_means, scalar
 from meanfield import fokker_planck as fp
 from meanfield import forces, particles, stationary
@@ -179,7 +180,7 @@ def _run(scene, progress):
             progress.update(burn + k * every)
         return _grid_results(grid, acc / max(k, 1), force, p, want, pdf_opts)
 
-    rng = np.random.default_rng(scene.seed_sequence().spawn(1)[0])
+    rng = generator(scene.seed_sequence().spawn(1)[0])
     v = rng.standard_normal(p["N"]) * math.sqrt(p["T_F"])
     stepper = particles.Stepper(force, p["dt"], p["tau"], p["T_F"], p["force_method"], p["force_bins"])
     m2, a2, hists = [], [], []

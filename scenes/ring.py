@@ -8,7 +8,7 @@ from .scene import Model
 
 
 def _run(scene, progress):
-    sim = Ring(seed=scene.seed_sequence(), **scene.params)
+    sim = Ring(rng=scene.seed_sequence(), **scene.params)
     scene.warnings.extend(sim.warnings)
     return particles.run(scene, progress, sim, extra=spatial.extra(per_collision=2))
 

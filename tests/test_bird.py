@@ -19,7 +19,7 @@ KERNELS = ("paper", "hard_sphere", "maxwell")
 
 def make(**kw):
     base = dict(d=2, N=200, L=200 ** 0.5, tau=1.0, T_F=1.0, r=0.5, dt=0.02, tau_c=0.2, l=0.8,
-                kernel="paper", sigma=0.5, seed=11)
+                kernel="paper", sigma=0.5, rng=11)
     base.update(kw)
     if "L" not in kw:
         base["L"] = base["N"] ** (1 / base["d"])

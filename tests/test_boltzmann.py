@@ -201,7 +201,7 @@ def test_bird_velocity_histogram_matches_the_reference_pdf():
     R = stationary_pdf(2, 1.0, 0.5, 0.5)
     N = 1000
     sim = Bird(d=2, N=N, L=N ** 0.5, tau=1.0, T_F=1.0, r=0.5, dt=0.0025, tau_c=0.5,
-               l=10 * N ** 0.5, kernel="maxwell", T0=R.T, seed=2026)
+               l=10 * N ** 0.5, kernel="maxwell", T0=R.T, rng=2026)
     sim.advance(1200)
     vx = []
     for _ in range(100):

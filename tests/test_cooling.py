@@ -29,7 +29,7 @@ def test_initial_cooling_rate_is_the_exact_two_body_rate():
     r, T0, delta, N = 0.9, 2.0, 0.01, 100_000
     losses = []
     for seed in range(12):
-        sim = Ring(N=N, r=r, dt=delta / 5, thermostat="none", T0=T0, seed=seed)
+        sim = Ring(N=N, r=r, dt=delta / 5, thermostat="none", T0=T0, rng=seed)
         losses.append(sim.advance(5).dissipated / N)
     expected = expected_loss_per_rod(r, 1.0, T0, delta)
     assert abs(np.mean(losses) - expected) < 4 * np.std(losses, ddof=1) / math.sqrt(len(losses))
@@ -39,7 +39,7 @@ def test_initial_cooling_rate_is_the_exact_two_body_rate():
 
 
 def test_cooling_conserves_momentum_and_only_loses_energy():
-    sim = Ring(N=2000, r=0.8, dt=0.01, thermostat="none", seed=3)
+    sim = Ring(N=2000, r=0.8, dt=0.01, thermostat="none", rng=3)
     e = [sim.kinetic_energy()]
     for _ in range(20):
         c = sim.advance(50)

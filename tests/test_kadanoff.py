@@ -16,7 +16,7 @@ def test_bookkeeping_order_and_walls(seed, r, N):
     """E(t) - E(0) = wall injection - collision loss to round-off; rods stay ordered in [0, L];
     the time integral of the kinetic energy is positive (tc regularises the collapses that
     N (1 - r) > 1 brings)."""
-    sim = Kadanoff(N=N, L=1.0, r=r, T_wall=2.0, dt=0.05, tc=1e-7, seed=seed)
+    sim = Kadanoff(N=N, L=1.0, r=r, T_wall=2.0, dt=0.05, tc=1e-7, rng=seed)
     e0 = sim.kinetic_energy()
     c = sim.advance(10)
     assert sim.kinetic_energy() - e0 == pytest.approx(c.injected - c.dissipated, abs=1e-9 * (1 + e0))
@@ -54,7 +54,7 @@ def test_inelastic_rods_cool_below_the_wall_and_balance_energy():
 
 def test_collapse_is_detected():
     """N (1 - r) = 30 >> 1: the rods collapse (without the TC model)."""
-    sim = Kadanoff(N=60, L=1.0, r=0.5, dt=1.0, seed=1)
+    sim = Kadanoff(N=60, L=1.0, r=0.5, dt=1.0, rng=1)
     with pytest.raises(InelasticCollapse) as info:
         for _ in range(100):
             sim.advance(1)

@@ -28,7 +28,7 @@ def test_collision_conserves_momentum_and_loses_the_stated_energy(vi, vj, r):
 def test_kernel_matches_plain_reference(thermostat):
     """Same state, same random numbers: the heap kernel and the all-pairs scan agree to
     round-off, collision by collision (their counts are equal)."""
-    sim = Ring(N=12, L=6.0, tau=2.0, r=0.6, dt=0.05, thermostat=thermostat, seed=4)
+    sim = Ring(N=12, L=6.0, tau=2.0, r=0.6, dt=0.05, thermostat=thermostat, rng=4)
     x, v, rng = sim.x.copy(), sim.v.copy(), copy.deepcopy(sim.rng)
     chunk = sim.advance(200)
     injected, lost, n = ring_steps(x, v, sim.L, sim.r, sim.dt, 200, sim.tau, sim.T_F, thermostat, rng)
@@ -44,7 +44,7 @@ def test_kernel_matches_plain_reference(thermostat):
 def test_energy_bookkeeping_order_and_momentum(seed, r, N, thermostat):
     """E(t) - E(0) = injected - dissipated to round-off; the rods keep their order on the
     ring; without a bath (or with kicks) the total momentum stays zero."""
-    sim = Ring(N=N, L=float(N), tau=1.0, r=r, dt=0.02, thermostat=thermostat, tc=1e-6, seed=seed)
+    sim = Ring(N=N, L=float(N), tau=1.0, r=r, dt=0.02, thermostat=thermostat, tc=1e-6, rng=seed)
     e0 = sim.kinetic_energy()
     c = sim.advance(100)
     assert sim.kinetic_energy() - e0 == pytest.approx(c.injected - c.dissipated, abs=1e-9 * (1 + e0))
@@ -59,7 +59,7 @@ def test_elastic_ring_is_at_bath_temperature_with_gaussian_velocities():
     tau = 1, duration 400 sampled every 0.5; T_g within 4 block standard errors; the pooled
     velocities pass a chi-square test against N(0, T_F) at p > 1e-3."""
     from scipy import stats
-    sim = Ring(N=400, tau=1.0, T_F=1.5, r=1.0, dt=0.05, seed=21)
+    sim = Ring(N=400, tau=1.0, T_F=1.5, r=1.0, dt=0.05, rng=21)
     T, v = [], []
     for _ in range(800):
         sim.advance(10)
@@ -93,21 +93,21 @@ def test_energy_balance_two_independent_measurements():
 
 
 def test_sticky_collisions_collapse_with_a_clear_error_or_run_with_tc():
-    sim = Ring(N=100, tau=100.0, r=0.0, dt=0.01, seed=2)
+    sim = Ring(N=100, tau=100.0, r=0.0, dt=0.01, rng=2)
     with pytest.raises(InelasticCollapse) as info:
         for _ in range(100):
             sim.advance(100)
     err = info.value
     assert err.collisions > 0 and err.particles and err.time > 0
     assert "inelastic collapse at t =" in str(err) and "tc" in str(err)
-    sim = Ring(N=100, tau=100.0, r=0.0, dt=0.01, tc=1e-4, seed=2)
+    sim = Ring(N=100, tau=100.0, r=0.0, dt=0.01, tc=1e-4, rng=2)
     c = sim.advance(2000)
     assert c.collisions > 0 and c.tc_elastic > 0
 
 
 def test_stress_edges_run_stably():
     # tau << dt: the exact OU map redraws velocities from the bath each step
-    sim = Ring(N=500, tau=1e-4, r=0.5, dt=0.01, seed=1)
+    sim = Ring(N=500, tau=1e-4, r=0.5, dt=0.01, rng=1)
     T = []
     for _ in range(200):
         sim.advance(1)
@@ -115,19 +115,19 @@ def test_stress_edges_run_stably():
     assert abs(np.mean(T) - 1.0) < 4 * np.std(T) / math.sqrt(len(T))
     assert sim.warnings and "dt/tau" in sim.warnings[0]
     # tau -> infinity at fixed T_F: nearly no bath
-    sim = Ring(N=50, tau=1e6, r=0.9, dt=0.01, seed=1)
+    sim = Ring(N=50, tau=1e6, r=0.9, dt=0.01, rng=1)
     sim.advance(1000)
     assert np.all(np.isfinite(sim.v))
     # two rods meet alternately across the seam and inside: elastic, relative speed 2 on a
     # ring of length 1, first meeting at t = 0.1 -> meetings at 0.1, 0.6, ..., 9.6
-    sim = Ring(N=2, L=1.0, r=1.0, dt=0.01, thermostat="none", seed=1)
+    sim = Ring(N=2, L=1.0, r=1.0, dt=0.01, thermostat="none", rng=1)
     sim.x[:] = [0.1, 0.9]
     sim.v[:] = [-1.0, 1.0]
     c = sim.advance(1000)
     assert c.collisions == 20 and c.dissipated == 0.0
     assert sim.x[0] <= sim.x[1] <= sim.x[0] + 1.0
     # a million rods, a few steps
-    sim = Ring(N=10**6, tau=1.0, r=0.9, dt=0.01, seed=1)
+    sim = Ring(N=10**6, tau=1.0, r=0.9, dt=0.01, rng=1)
     e0 = sim.kinetic_energy()
     c = sim.advance(3)
     assert c.collisions > 0
@@ -135,9 +135,9 @@ def test_stress_edges_run_stably():
 
 
 def test_same_seed_same_result_different_seed_different():
-    a = Ring(N=50, tau=5.0, r=0.7, dt=0.01, seed=9)
-    b = Ring(N=50, tau=5.0, r=0.7, dt=0.01, seed=9)
-    c = Ring(N=50, tau=5.0, r=0.7, dt=0.01, seed=10)
+    a = Ring(N=50, tau=5.0, r=0.7, dt=0.01, rng=9)
+    b = Ring(N=50, tau=5.0, r=0.7, dt=0.01, rng=9)
+    c = Ring(N=50, tau=5.0, r=0.7, dt=0.01, rng=10)
     for s in (a, b, c):
         s.advance(500)
     assert np.array_equal(a.x, b.x) and np.array_equal(a.v, b.v)

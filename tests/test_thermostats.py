@@ -57,7 +57,7 @@ def test_apply_returns_injected_energy_and_removes_com():
 def test_free_particles_exact_msd_and_vacf(tau, dt):
     """Seed 11, N = 20000 independent particles; 4 standard errors."""
     N, T_F = 20000, 1.0
-    sim = Ring(N=N, L=float(N), tau=tau, T_F=T_F, r=0.5, dt=dt, collisions=False, seed=11)
+    sim = Ring(N=N, L=float(N), tau=tau, T_F=T_F, r=0.5, dt=dt, collisions=False, rng=11)
     x0, v0 = sim.x.copy(), sim.v.copy()
     for more in (1, 3, 36):             # observed at t = 1, 4 and 40 steps
         sim.advance(more)
@@ -74,7 +74,7 @@ def test_white_noise_free_particles_exact():
     """White noise, velocity diffusion T_F/tau = 0.5: <dx^2> = v0^2 t^2 + 2 D t^3 / 3 averaged.
     Seed 5, N = 20000, 4 standard errors."""
     N = 20000
-    sim = Ring(N=N, tau=2.0, T_F=1.0, r=1.0, dt=0.1, thermostat="white_noise", collisions=False, seed=5)
+    sim = Ring(N=N, tau=2.0, T_F=1.0, r=1.0, dt=0.1, thermostat="white_noise", collisions=False, rng=5)
     x0, v0 = sim.x.copy(), sim.v.copy()
     sim.advance(10)
     t, D = sim.t, 0.5
@@ -87,7 +87,7 @@ def test_white_noise_free_particles_exact():
 @settings(max_examples=20, deadline=None)
 @given(seed=st.integers(0, 2**32 - 1))
 def test_no_bath_free_flight_is_ballistic(seed):
-    sim = Ring(N=5, r=1.0, dt=0.3, thermostat="none", collisions=False, seed=seed)
+    sim = Ring(N=5, r=1.0, dt=0.3, thermostat="none", collisions=False, rng=seed)
     x0, v0 = sim.x.copy(), sim.v.copy()
     sim.advance(7)
     assert np.array_equal(sim.v, v0)
