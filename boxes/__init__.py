@@ -3,7 +3,7 @@
 N particles in M boxes hop one at a time with occupancy-dependent rates W_in(m), W_out(m).
 Three routes to the stationary box-occupancy law f_M(m), which agree:
 
-* :func:`simulate` (gillespie.py): exact stochastic simulation, O(log k_max) per hop;
+* :func:`simulate` (gillespie.py): exact stochastic simulation, O(1) expected per hop;
 * :func:`integrate`, :func:`master_stationary` (master.py): the mean-field master equation;
 * :func:`stationary` (exact.py): detailed balance, mean field; :func:`finite_law`,
   :func:`product_law`: the finite system exactly; symbolic.py: the closed forms with sympy.

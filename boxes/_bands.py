@@ -117,9 +117,9 @@ def hop_chunk(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_t
     ``stats`` += (table builds, band updates, departure draws, hops with a big box).
     ``clock``, ``state``, ``wt``, ``rs`` as in ``_fenwick_sampler.hop_chunk`` (``state[0]`` unused).
     Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
-    block for builds and updates (helpers taking the arrays cost their reference counts,
-    ~75 ns a call, where updates are frequent: benchmarks/boxes.md); it also runs after the
-    last hop, so the tables a call leaves match its state.
+    block for builds and updates (helpers taking the arrays cost their reference counts
+    at every call, and updates are frequent); it also runs after the last hop, so the
+    tables a call leaves match its state.
     """
     theta = 0.8
     qi = nq - 1
@@ -248,7 +248,7 @@ def hop_chunk(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_t
                 t = 0 if u < wA else (1 if u < wAB else 2)
             if t == 0:
                 i = big
-            else:  # (the two draws written out: one try as an inlined helper, 0.27-0.39x)
+            else:  # (the two draws written out: an inlined helper for one try is slower)
                 while True:  # departure: a unit, a slot of its band, the box's share
                     draws += 1
                     un, lo1 = mul64(bits(rs), nu_o)

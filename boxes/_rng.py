@@ -67,9 +67,8 @@ def bits(s):
 def uniform(s):
     """A uniform double on [0, 1) from the 53 high bits of xoshiro256** (Blackman & Vigna,
     "Scrambled linear pseudorandom number generators", ACM TOMS 47, 36 (2021)), state
-    ``s`` (4 uint64, not all zero) advanced in place. Inlined, it costs 1.25 ns on an AMD
-    EPYC and 2.4-4.7 ns on an Intel Xeon at 2 GHz, against 5.7 and 8.7-10.1 ns for numba's
-    ``Generator.random()`` (a call through the bit generator)."""
+    ``s`` (4 uint64, not all zero) advanced in place. Inlined: a dozen integer operations
+    in registers, no call."""
     return _unit(bits(s))
 
 
@@ -82,7 +81,7 @@ def mul64(typingctx, a, b):
     uniform 64-bit word ``a`` and ``0 < b < 2^63``, ``hi = floor(a b / 2^64)`` is uniform
     on 0..b-1 and ``lo >> 1`` a uniform 63-bit fraction (on a lattice of spacing b / 2^64),
     kept where it is below a threshold ``p SCALE63``: an index and its acceptance test from
-    one word, with no conversion between float and int (the bands draws: benchmarks/boxes.md)."""
+    one word, with no conversion between float and int. One multiplication."""
     def codegen(context, builder, signature, args):
         i64, i128 = ir.IntType(64), ir.IntType(128)
         p = builder.mul(builder.zext(args[0], i128), builder.zext(args[1], i128))

@@ -80,7 +80,7 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
     linear, sum_i o_i sum_j w_j - sum_i o_i w_i keeps all but log2(N / 2) bits (one box
     holding all but M - 1 particles, none empty), and no sum falls far below its peak for
     long (So is N or, for m^beta, within M^(1 - beta) of its largest), so the kernel does
-    without the designated box's bookkeeping (0.7x measured).
+    without the designated box's bookkeeping.
     Returns 0, or -1 on an absorbing state.
     """
     M = n.size
@@ -105,8 +105,8 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
         W_i = A_i * occ + B_i * N
         # a pair of proposals (i, j), kept with the product of their acceptances and i != j;
         # occupied landing enters with its envelope weight a_in iw(1) W_i >= w_occ so that
-        # a rejection restarts the pair without bias (written out: the same draws in a
-        # helper function cost ~25 ns a hop)
+        # a rejection restarts the pair without bias (written out: in a helper function
+        # numba keeps the arrays' reference counts)
         w_env = a_in * wt[1, 1] * W_i
         while True:
             # departure: a uniform occupied box or the box of a uniform particle; for

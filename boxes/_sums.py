@@ -46,13 +46,10 @@ def powmu(mu, p):
 @overload(powmu)
 def _powmu_impl(mu, p):
     """An integer ``0 <= p < 8`` (``gillespie.separable`` gives integral exponents as int)
-    by products, any other ``p`` by libm's pow: the type decides at compile time. Branches
-    on a float ``p`` kept pow in the hop: ``1 if p == 0 else (mu if p == 1 else mu ** p)``
-    was compiled into a pow call whenever p != 1, the test p == 0 made a select after it
-    (pow is free of side effects), for each exponent in every hop; for the unbiased model's
-    three, 40 % of a slots hop. With pow left on a branch that is never taken, the spills
-    around the call still cost ~10 %. Exponents 1 and 0 return mu and 1 before the masked
-    products: 1.01-1.16x for the power models (benchmarks/boxes.md)."""
+    by at most three products, any other ``p`` by libm's pow: the type decides at compile
+    time, so no pow call (nor the spills around one) is left in the hop for integral
+    exponents (a branch on a float ``p`` is compiled into a pow call and a select after
+    it). Exponents 1 and 0 return mu and 1 before the masked products."""
     if isinstance(p, types.Integer):
         def by_products(mu, p):
             if p == 1:  # the power model's (the same branch every hop: predicted)
@@ -90,8 +87,8 @@ def recount(c, k, l, db, lb, H, T, Tl, wt, acc, Ro, Ri, Roi, S_mu):
     """A hop from a k-box to an l-box: classes k, l lose a box, k-1, l+1 gain one. Returns
     the sums updated: ``(Ro, Ri, Roi)`` of ``wt``'s columns (o, iw, o iw) over every box but
     the designated one, whose moves (``db``: it departed, ``lb``: it landed) they leave
-    out, and ``S_mu`` (column kb) over all. The kernels keep them in local variables (in an
-    array, their stores and reloads cost 15-25 % of a slots hop)."""
+    out, and ``S_mu`` (column kb) over all. The kernels keep them in local variables, in
+    registers (in an array, each hop would store and reload them)."""
     ku, lu = uint64(k), uint64(l)
     kd, lp = ku - uint64(1), lu + uint64(1)
     _change(c, ku, -1, H, T, Tl, acc)
@@ -117,7 +114,7 @@ def designate(c, k, l, kb, down):
     empties: ``redo``, the class and the sums to be found anew), a landing on kb is its own
     when it is the class's last box, and a box landing in an empty one below kb becomes the
     designated one, the old one joining the others from class ``kx`` (else 0). ``down`` is
-    None for the first rule (compiled out: its checks cost bands 2-4 %)."""
+    None for the first rule (its checks then compiled out)."""
     if down is None:
         db = k == kb and c[uint64(k)] == 1
         lb = l == kb
@@ -140,9 +137,9 @@ def hop_rate(Z, Ro, Ri, Roi, S_mu, ob, ib, e_Z, pin_Z, pout_Z, p_e, p_in, p_out,
     empty boxes, the landing factor and ``Lp`` = the landing weight of all boxes but the
     designated one, from the sums ``(Ro, Ri, Roi)`` over those boxes (:func:`recount`),
     ``S_mu``, the designated box's weights ``(ob, ib)`` and the rate tables' values at
-    ``Z`` (numbers, not the tables: with the tables and branches in here, numba kept their
-    reference counts in every hop; benchmarks/boxes.md). Without mu (whose exponents are
-    then 0) nothing is raised: the products cost 10-25 % of an unbiased or biased hop.
+    ``Z`` (numbers, not the tables: with the tables and branches in here, numba keeps
+    their reference counts in every hop). Without mu (whose exponents are then 0) nothing
+    is raised. A dozen flops.
 
     Lambda / a_out = sum_{i != j} o_i w_j = ob Lp + Ro (w_empty + a_in ib) + a_in (Ro Ri - Roi).
     Every term is >= 0, and where ib is the largest iw (the designated box in the top class

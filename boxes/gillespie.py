@@ -12,7 +12,6 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from langevin.rng import generator
 from langevin.stats import block_stderr
 
 from ._bands import Bands, bands
@@ -167,20 +166,17 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
-    (O(log k_max)) for any separable rates. ``"auto"`` takes, by the samplers measured side
-    by side on a Skylake-SP Xeon and, for two thresholds, on a Sapphire Rapids-class one
-    (benchmarks/boxes.md; there it was the fastest at 62 of 65 points, within 26 % at the
-    rest, at f03904b), for rates slots can take: at light
-    filling (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands,
-    Fenwick if the rates do not depend on m (unbiased: a tree of ~20 classes);
-    at heavy filling slots, or bands where slots would reject (a beta other than 0, 1) and
-    N >= 10^4 (measured on the Sapphire Rapids-class Xeon with the units of bands), or a
-    draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of
-    the 4N-byte particle array; bands reads arrays of size M). Other rates (convex power
-    among them) get bands where no band's rates vary by more than 4x (a drawn box is kept
-    with probability >= 1/4), except at light filling with N < 500, where Fenwick's class
-    tree is short (set on the Sapphire Rapids-class Xeon with the units of bands; before,
-    M < 5*10^3); else Fenwick."""
+    (O(log k_max)) for any separable rates. ``"auto"`` takes the one that ran fastest side
+    by side over the benchmark grid (benchmarks/boxes.md), by N, M and the rates only (so a
+    seed fixes the run on every machine). For rates slots can take: at light filling
+    (N <= 2M) slots, or where M >= 5*10^4 (the labelled boxes out of cache) bands, Fenwick
+    if the rates do not depend on m (unbiased: a tree of ~20 classes); at heavy filling
+    slots, or bands where slots would reject (a beta other than 0, 1) and N >= 10^4, or a
+    draw picks a particle (a beta > 0) and N >= 5*10^5 (a random read of the 4N-byte
+    particle array; bands reads arrays of size M). Other rates (convex power among them)
+    get bands where no band's rates vary by more than 4x (a drawn box is kept with
+    probability >= 1/4), except at light filling with N < 500, where Fenwick's class tree
+    is short; else Fenwick. O(N) for the shapes of the rates."""
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = exponents(sr)
@@ -273,9 +269,8 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         then NaN (run at least ``chunks * N`` hops).
     snapshots : bool
         Keep the occupancy histogram at every chunk end.
-    rng : None, int, numpy SeedSequence or Generator
-        The random stream (:mod:`langevin.rng`: an int gives ``np.random.default_rng(int)``,
-        as a scene's ``seed`` does).
+    rng : numpy Generator or int seed
+        The random stream (``np.random.default_rng(rng)`` for an int or None).
     progress : scenes.progress.Progress, optional
         Updated after every chunk, burn-in included; when ``progress.stop`` is set the run
         ends early and the averages cover the chunks done (set during the burn-in: nothing
@@ -298,7 +293,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     model = make(rates, beta).bind(N, M)
-    rng = generator(rng)
+    rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
     m = np.arange(N + 1)
     n = _placement(N, M, rng)
     c = np.bincount(n, minlength=N + 1).astype(np.int64)
