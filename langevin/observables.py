@@ -12,7 +12,7 @@ import math
 import numpy as np
 
 from .base import Chunk, ParticleModel
-from .stats import block_means, scalar
+from .stats import block_means, mean_stderr, scalar
 
 
 class Observer:
@@ -98,8 +98,7 @@ class VelocityPdf(Observer):
         per_sample = counts / (self.n / len(self.counts)) / width   # each sample: N d values
         blocks = block_means(per_sample, self.n_blocks)
         pdf = per_sample.mean(axis=0)
-        stderr = blocks.std(axis=0, ddof=1) / math.sqrt(blocks.shape[0]) if blocks.shape[0] > 1 \
-            else np.full_like(pdf, np.nan)
+        stderr = mean_stderr(blocks)
         centres = 0.5 * (self.edges[1:] + self.edges[:-1])
         T = self.sum_v2 / self.n
         gauss = np.exp(-centres ** 2 / (2 * T)) / math.sqrt(2 * math.pi * T)
@@ -191,7 +190,7 @@ class Trajectories(Observer):
         curve = msd_curve(x.reshape(x.shape[0], -1), max_lag) / self.idx.size
         # standard error across particles (particles' displacements treated as independent)
         per = np.array([msd_curve(x[:, i, :], max_lag) for i in range(min(self.idx.size, 64))])
-        stderr = per.std(axis=0, ddof=1) / math.sqrt(per.shape[0]) if per.shape[0] > 1 else curve * np.nan
+        stderr = mean_stderr(per)
         return {"t": np.arange(max_lag) * dt, "msd": curve, "stderr": stderr, "d": d,
                 "plot": {"x": "t", "y": ["msd"], "yerr": {"msd": "stderr"}, "logx": True,
                          "logy": True, "xlabel": "t", "ylabel": "<|x(t)-x(0)|^2>"}}
@@ -208,7 +207,7 @@ class Trajectories(Observer):
         groups = np.array_split(np.arange(self.idx.size), min(16, self.idx.size))
         slopes = [np.polyfit(t[sel], msd_curve(x[:, g, :].reshape(x.shape[0], -1), t.size)[sel] / g.size, 1)[0]
                   for g in groups if g.size]
-        err = float(np.std(slopes, ddof=1) / math.sqrt(len(slopes))) / (2 * d) if len(slopes) > 1 else float("nan")
+        err = float(mean_stderr(slopes)) / (2 * d)
         return {"value": float(slope / (2 * d)), "stderr": err,
                 "fit_range": [float(t[sel][0]), float(t[sel][-1])]}
 
@@ -219,7 +218,7 @@ class Trajectories(Observer):
         flat = v.reshape(v.shape[0], -1)
         curve = _autocorrelation(flat, max_lag) / (self.idx.size * d)
         per = np.array([_autocorrelation(v[:, i, :], max_lag) / d for i in range(min(self.idx.size, 64))])
-        stderr = per.std(axis=0, ddof=1) / math.sqrt(per.shape[0]) if per.shape[0] > 1 else curve * np.nan
+        stderr = mean_stderr(per)
         return {"t": np.arange(max_lag) * dt, "vacf": curve, "stderr": stderr,
                 "plot": {"x": "t", "y": ["vacf"], "yerr": {"vacf": "stderr"},
                          "xlabel": "s", "ylabel": "<v(t) v(t+s)>"}}

@@ -31,6 +31,16 @@ def scalar(series, min_blocks: int = 16) -> dict:
             "stderr": block_stderr(x, min_blocks), "samples": int(x.size)}
 
 
+def mean_stderr(values) -> np.ndarray:
+    """Standard error of the mean of independent estimates, the rows of ``values`` (one per
+    block, replica or particle): ``std(ddof=1) / sqrt(rows)`` per column, NaN for fewer than
+    two rows."""
+    values = np.asarray(values, dtype=float)
+    if values.shape[0] < 2:
+        return np.full(values.shape[1:], np.nan)
+    return values.std(axis=0, ddof=1) / np.sqrt(values.shape[0])
+
+
 def block_means(rows, n_blocks: int = 16) -> np.ndarray:
     """Split samples (first axis) into ``n_blocks`` contiguous blocks and average each."""
     rows = np.asarray(rows, dtype=float)

@@ -7,6 +7,7 @@ from functools import lru_cache
 import numpy as np
 
 import scenes
+from langevin.stats import mean_stderr
 
 from ._sweep import run_grid
 
@@ -114,12 +115,12 @@ def box_runs(size: str):
     width = min(len(r["density_pdf"]["f"]) for r in reps)
     f = np.array([r["density_pdf"]["f"][:width] for r in reps])
     out["homogeneous"] = {"m": m[:width], "f": f.mean(axis=0),
-                          "f_err": f.std(axis=0, ddof=1) / math.sqrt(replicas),
+                          "f_err": mean_stderr(f),
                           "binomial": reps[0]["density_pdf"]["binomial"][:width]}
     Tw = min(len(r["box_temperature"]["T_unbiased"]) for r in reps)
     T = np.array([r["box_temperature"]["T_unbiased"][1:Tw] for r in reps])   # m >= 2: m = 1 has none
     out["homogeneous"].update(Tm=reps[0]["box_temperature"]["m"][1:Tw], T=T.mean(axis=0),
-                              T_err=T.std(axis=0, ddof=1) / math.sqrt(replicas))
+                              T_err=mean_stderr(T))
     duration = 2000.0 if size == "quick" else 40000.0
     c = ring(300, dt=0.01, tau=100.0, r=0.7, burn_in=300.0, duration=duration, seed=950,
              observe={**obs, "velocity_pdf": {"bins": 121, "v_max": 6.0}})

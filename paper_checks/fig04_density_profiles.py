@@ -12,6 +12,7 @@ from __future__ import annotations
 import numpy as np
 
 from langevin.plotting import save, subplots
+from langevin.stats import mean_stderr
 
 from . import Check, Row
 from ._ring import ring
@@ -34,7 +35,7 @@ def run(size, out):
             counts = prof["rho"] * (200.0 / 50)              # particles per bin
             per_replica.append(np.mean(counts.var(axis=1, ddof=1) / counts.mean(axis=1)))
         profiles[name] = (prof["x"], prof["rho"][-1])
-        m, e = np.mean(per_replica), np.std(per_replica, ddof=1) / np.sqrt(replicas)
+        m, e = np.mean(per_replica), float(mean_stderr(per_replica))
         if name == "homogeneous":
             check.rows.append(Row("dispersion s^2/mean, homogeneous", m, e, 1.0, abs(m - 1) < 4 * e,
                                   f"4 stderr over {replicas} replicas (independent particles: 1)"))

@@ -13,7 +13,7 @@ import numpy as np
 
 from langevin import Ring
 from langevin.plotting import save, subplots
-from langevin.stats import block_means
+from langevin.stats import block_means, mean_stderr
 
 from . import Check, Row
 
@@ -39,7 +39,7 @@ def run(size, out):
         blocks = block_means(m, 16)
         flat_blocks = blocks[:, 1] / blocks[:, 0] ** 2
         F = m[:, 1].mean() / m[:, 0].mean() ** 2
-        eF = flat_blocks.std(ddof=1) / math.sqrt(flat_blocks.size)
+        eF = float(mean_stderr(flat_blocks))
         pdfs[name] = np.concatenate(vs)        # each sample rescaled by its own sigma
         if name == "homogeneous":
             check.rows.append(Row("flatness <v^4>/<v^2>^2, homogeneous", F, eF, 3.0, abs(F - 3) < 4 * eF,

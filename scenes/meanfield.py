@@ -20,7 +20,7 @@ import numpy as np
 
 from langevin.expression import ExpressionError
 from langevin.rng import generator
-from langevin.stats import block_means, scalar
+from langevin.stats import block_means, mean_stderr, scalar
 from meanfield import fokker_planck as fp
 from meanfield import forces, particles, stationary
 from scenes.spec import Budget, Param, SceneError
@@ -208,8 +208,7 @@ def _run(scene, progress):
         centres = 0.5 * (edges[0][1:] + edges[0][:-1])
         blocks = block_means(np.array(hists))
         pdf = np.mean(hists, axis=0)
-        err = blocks.std(axis=0, ddof=1) / math.sqrt(blocks.shape[0]) if blocks.shape[0] > 1 \
-            else np.full_like(pdf, np.nan)
+        err = mean_stderr(blocks)
         t_g = float(np.mean(m2))
         if "velocity_pdf" in want:
             out["velocity_pdf"] = _pdf_curve(centres, pdf, err, t_g, p, force)

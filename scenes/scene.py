@@ -115,16 +115,38 @@ def read_file(what: str, path: str | os.PathLike) -> str:
         raise SceneError(f"{what} {str(path)!r} is not UTF-8 text (a TOML file is)") from None
 
 
+def read_table(what: str, source) -> tuple[Any, Path]:
+    """``source`` as a table, and the folder its relative file names refer to.
+
+    ``source`` is a dict (returned as is), a path (``os.PathLike``, or a one-line string that
+    names a file or holds no ``=``) of a TOML or ``.json`` file, or TOML text (any other
+    string: one-line TOML such as ``'model = "ring"'`` is text, not a file name).
+    """
+    if isinstance(source, os.PathLike) or (isinstance(source, str) and "\n" not in source
+                                           and (os.path.isfile(source) or "=" not in source)):
+        path = Path(source)
+        text = read_file(f"{what} file", path)
+        if path.suffix == ".json":
+            try:
+                return json.loads(text), path.parent
+            except ValueError as err:
+                raise SceneError(f"{what} file {str(path)!r} is not valid JSON: {err}") from None
+        return _toml(what, text), path.parent
+    return (_toml(what, source) if isinstance(source, str) else source), Path(".")
+
+
+def _toml(what: str, text: str) -> dict:
+    try:
+        return tomllib.loads(text)
+    except tomllib.TOMLDecodeError as err:
+        raise SceneError(f"{what} is not valid TOML: {err}") from None
+
+
 @scene_errors
 def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
-    """Validate a scene given as a dict, TOML text or a path to a TOML file."""
-    if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):
-        source = read_file("scene file", source)
-    if isinstance(source, str):
-        try:
-            source = tomllib.loads(source)
-        except tomllib.TOMLDecodeError as err:
-            raise SceneError(f"scene is not valid TOML: {err}") from None
+    """Validate a scene given as a dict, TOML text or a path to a TOML file (see
+    :func:`read_table`)."""
+    source, _ = read_table("scene", source)
     if not isinstance(source, dict):
         raise SceneError(f"scene = {source!r}: must be a table")
     allowed = {"model", "seed", "params", "time", "observe"}

@@ -149,22 +149,11 @@ def _split(key: str) -> tuple[str, str]:
 
 @scene_errors
 def load(source: dict[str, Any] | str | os.PathLike) -> Sweep:
-    """Read a sweep from a dict, TOML text or a TOML/JSON file, checking its form."""
-    base_dir = Path(".")
-    if isinstance(source, (str, os.PathLike)) and not (isinstance(source, str) and "\n" in source):
-        path = Path(source)
-        base_dir = path.parent
-        source = S.read_file("sweep file", path)
-        if path.suffix == ".json":
-            try:
-                source = json.loads(source)
-            except ValueError as err:
-                raise SceneError(f"sweep file {str(path)!r} is not valid JSON: {err}") from None
-    if isinstance(source, str):
-        try:
-            source = tomllib.loads(source)
-        except tomllib.TOMLDecodeError as err:
-            raise SceneError(f"sweep is not valid TOML: {err}") from None
+    """Read a sweep from a dict, TOML text or a TOML/JSON file (see
+    :func:`scenes.scene.read_table`), checking its form."""
+    source, base_dir = S.read_table("sweep", source)
+    if not isinstance(source, dict):
+        raise SceneError(f"sweep = {source!r}: must be a table")
     unknown = sorted(set(source) - {"seed", "scene", "axes"})
     if unknown:
         raise SceneError(f"{unknown[0]}: unknown top-level key of a sweep; allowed: axes, scene, seed")

@@ -424,3 +424,17 @@ def test_any_scene_is_loaded_or_refused_with_a_scene_error(source):
     for value in loaded.params.values():   # what is accepted is finite where it is a number
         if isinstance(value, float) and not math.isfinite(value):
             assert value == math.inf
+
+
+def test_one_line_toml_is_text_and_a_file_name_with_an_equals_sign_is_a_file(tmp_path, monkeypatch):
+    """scenes.scene.read_table: one-line TOML is read as TOML (it was taken for a file name);
+    a path holding '=' that names a file is read as that file."""
+    with pytest.raises(SceneError, match="observe: no observable"):
+        scene.load('model = "boxes"')
+    with pytest.raises(SceneError, match="scene = None: must be a table"):
+        sweep.load('seed = 3')
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "tau=100.toml").write_text(_toml(RING))
+    assert scene.load("tau=100.toml").params["N"] == 50
+    with pytest.raises(SceneError, match="scene file 'missing.toml' does not exist"):
+        scene.load("missing.toml")

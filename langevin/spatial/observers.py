@@ -17,7 +17,7 @@ import math
 import numpy as np
 
 from ..observables import Observer, Series
-from ..stats import block_means, scalar
+from ..stats import block_means, mean_stderr, scalar
 from .measures import (
     BOX_MEANS,
     _box_temperatures,
@@ -40,13 +40,6 @@ def _block_of(k: int, n_chunks: int, n_blocks: int) -> int:
 def _grow(a: np.ndarray, width: int) -> np.ndarray:
     """``a`` (blocks, k) widened with zero columns to at least ``width``."""
     return a if a.shape[1] >= width else np.pad(a, ((0, 0), (0, width - a.shape[1])))
-
-
-def _block_stderr(values: np.ndarray) -> np.ndarray:
-    """Standard error of the mean of per-block estimates (rows)."""
-    if values.shape[0] < 2:
-        return np.full(values.shape[1:], np.nan)
-    return values.std(axis=0, ddof=1) / math.sqrt(values.shape[0])
 
 
 class CorrelationIntegral(Observer):
@@ -82,9 +75,8 @@ class CorrelationIntegral(Observer):
         if sel.any():
             p = np.polyfit(np.log(self.R[sel]), np.log(C[sel]), 1)
             fit[sel] = np.exp(np.polyval(p, np.log(self.R[sel])))
-        return {"R": self.R, "C": C, "stderr": _block_stderr(blocks), "fit": fit,
-                "d2": d2, "d2_stderr": float(np.std(slopes, ddof=1) / math.sqrt(len(slopes)))
-                if len(slopes) > 1 else float("nan"),
+        return {"R": self.R, "C": C, "stderr": mean_stderr(blocks), "fit": fit,
+                "d2": d2, "d2_stderr": float(mean_stderr(slopes)),
                 "fit_range": list(rng), "samples": len(self.rows),
                 "plot": {"x": "R", "y": ["C", "fit"], "yerr": {"C": "stderr"}, "logx": True,
                          "logy": True, "style": {"C": "o", "fit": "-"},
@@ -134,7 +126,7 @@ class DensityPdf(Observer):
         m = np.arange(top + 1)
         binomial, poisson = density_pdf_uniform(self.N, self.M, m)
         f = np.append(f, 0.0)[:top + 1]
-        return {"m": m, "f": f, "stderr": np.append(_block_stderr(per_block), 0.0)[:top + 1],
+        return {"m": m, "f": f, "stderr": np.append(mean_stderr(per_block), 0.0)[:top + 1],
                 "binomial": binomial, "poisson": poisson, "M": self.M,
                 "plot": {"x": "m", "y": ["f", "poisson"], "yerr": {"f": "stderr"},
                          "logy": True, "style": {"f": "o", "poisson": "--"},
@@ -176,7 +168,7 @@ class BoxTemperature(Observer):
                 per_block = s[:, m] / self.num[:, m]
             out[key] = s.sum(axis=0)[m] / num[m]
             out["stderr" if about == "box" else "stderr_zero"] = np.array(
-                [_block_stderr(col[np.isfinite(col)][:, None])[0] if np.isfinite(col).sum() > 1
+                [mean_stderr(col[np.isfinite(col)][:, None])[0] if np.isfinite(col).sum() > 1
                  else np.nan for col in per_block[used].T]) if m.size else np.zeros(0)
         # the (m-1)/m bias of subtracting the box's own mean, undone
         out["T_unbiased"] = np.where(m >= 2, out["T"] * m / np.maximum(m - 1, 1), np.nan)
@@ -232,7 +224,7 @@ class VelocityPdfAtDensity(Observer):
             per_block = self.hist[a][used] / self.n[a][used][:, None] / width
             T = self.v2[a] / n if n else float("nan")
             out[f"pdf_m{m}"] = pdf
-            out[f"stderr_m{m}"] = _block_stderr(per_block)
+            out[f"stderr_m{m}"] = mean_stderr(per_block)
             out[f"gaussian_m{m}"] = np.exp(-centres ** 2 / (2 * T)) / math.sqrt(2 * math.pi * T) \
                 if n else np.full_like(centres, np.nan)
             out[f"T_m{m}"] = T
