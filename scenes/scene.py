@@ -16,6 +16,7 @@ import importlib
 import json
 import os
 import time as _time
+import tomllib
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Callable
@@ -24,11 +25,6 @@ import numpy as np
 
 from .progress import Progress
 from .spec import Budget, Param, SceneError, refuse_beyond_memory, scene_errors, validate_table
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 # model name -> module defining ``MODEL`` (a :class:`Model`)
 REGISTRY = {

@@ -39,6 +39,7 @@ import shutil
 import signal
 import threading
 import time
+import tomllib
 import traceback
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -50,11 +51,6 @@ from . import scene as S
 from .output import OutputError, check_folder
 from .progress import INTERRUPTS, Progress
 from .spec import Param, SceneError, scene_errors
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 SECTIONS = ("params", "time")
 _RANGE = {"start", "stop", "num", "scale"}

@@ -4,6 +4,7 @@ one. Also: scenes.glossary covers exactly the observables of the registered mode
 kadanoff collapse message names only keys the kadanoff model has."""
 import math
 import re
+import tomllib
 from pathlib import Path
 
 import numpy as np
@@ -11,11 +12,6 @@ import pytest
 
 from langevin import InelasticCollapse
 from scenes import glossary, scene, sweep
-
-try:  # Python >= 3.11
-    import tomllib
-except ModuleNotFoundError:  # pragma: no cover
-    import tomli as tomllib
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 
