@@ -12,9 +12,8 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-READMES = ["README.md", "langevin/README.md", "boxes/README.md", "meanfield/README.md"]
-#: files whose examples this test exists for: they must have at least one block
-MUST_HAVE_EXAMPLES = {"langevin/README.md", "meanfield/README.md"}
+#: the package READMEs, each with Python examples (the main README shows the command line)
+READMES = ["langevin/README.md", "boxes/README.md", "meanfield/README.md"]
 FENCE = re.compile(r"^```python[ \t]*\n(.*?)^```[ \t]*$", re.MULTILINE | re.DOTALL)
 
 
@@ -32,10 +31,7 @@ def test_fence_extraction():
 def test_readme_examples_run(name, tmp_path, monkeypatch):
     path = ROOT / name
     blocks = python_blocks(path.read_text(encoding="utf-8"))
-    if name in MUST_HAVE_EXAMPLES:
-        assert blocks, f"{name}: no ```python block found"
-    if not blocks:
-        pytest.skip(f"{name} has no ```python block")
+    assert blocks, f"{name}: no ```python block found"
     monkeypatch.chdir(tmp_path)
     namespace = {"__name__": "__readme__"}
     for k, (line, code) in enumerate(blocks, start=1):
