@@ -17,7 +17,7 @@ import numpy as np
 from . import _kadanoff_kernels as K
 from ._ring_kernels import empty_heap
 from .base import Chunk, InelasticCollapse, ParticleModel
-from .params import Param, validate_table
+from .params import Param, ParameterError, validate_table
 from .rng import seed_sequence
 
 PARAMS = {
@@ -36,7 +36,8 @@ PARAMS = {
 
 class Kadanoff(ParticleModel):
     """Keyword arguments: the entries of :data:`PARAMS`, plus ``rng`` (:mod:`langevin.rng`)
-    and ``dt``, the time covered by one ``advance`` unit (default L/(N sqrt(T_wall)))."""
+    and ``dt``, the time covered by one ``advance`` unit (the model is event driven: a
+    scene sets it to its sampling interval; give it before calling ``advance``)."""
 
     d = 1
 
@@ -62,6 +63,9 @@ class Kadanoff(ParticleModel):
         self.size = K.kadanoff_build(self.x, self.v, self.tl, self.L, 0.0, *self.heap)
 
     def advance(self, n: int) -> Chunk:
+        if self.dt is None:
+            raise ParameterError("dt = None: set Kadanoff(dt=...) (the time of one advance unit) "
+                                 "before advance")
         span = n * self.dt
         status, inj, diss, ncoll, integral, self.size, t_fail, i_fail, count = K.kadanoff_run(
             self.x, self.v, self.tl, self.last, self.run_count, self.L, self.r, self.T_wall,
