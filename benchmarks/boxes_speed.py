@@ -164,9 +164,10 @@ def main(argv=None):
     ap.add_argument("--quick", action="store_true")
     ap.add_argument("--against", metavar="PACKAGE_DIR",
                     help="another copy of the boxes package, run side by side with this one")
+    ap.add_argument("--rounds", type=int, default=9, help="paired rounds per point (--against)")
     args = ap.parse_args(argv)
     if args.against:
-        side_by_side(Path(args.against))
+        side_by_side(Path(args.against), rounds=args.rounds)
         return
     repeats = 3 if args.quick else 5
     hops = 1_000_000 if args.quick else 5_000_000

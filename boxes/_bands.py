@@ -19,6 +19,8 @@ memory O(M + N) in small arrays.
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit, uint64
 
@@ -78,10 +80,16 @@ def _set_big(n, start, seg, o, Etop, So, big):
     return h
 
 
+#: The state of :func:`hop_chunk` besides the common one: the occupancies ``n`` sorted by
+#: band (segment s from ``start[s]``), the band of each class ``seg``, the band envelopes
+#: ``E``, the shares ``pa``, the unit tables ``owner``, ``upos``, ``nun``, ``C``, ``rho``,
+#: ``wu`` (``nq`` of them), ``down`` (the designated box's rule, ``_sums.designate``) and
+#: ``stats``.
+Segments = namedtuple("Segments", "n start seg E pa owner upos nun C rho wu nq down stats")
+
+
 @njit(cache=True)
-def hop_chunk(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_tab,
-                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, down, hops, rs, acc, clock,
-                    state, stats):
+def hop_chunk(run, rates, segments, hops, rs):
     """Advance ``hops`` hops in place, O(1) expected per hop, for any separable rates
     (convex ones included): composition-rejection over occupancy bands.
 
@@ -115,12 +123,16 @@ def hop_chunk(c, n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, wt, e_t
     one, the designated box is in the top class or, where iw decreases (``down``), the
     lowest occupied one (:func:`designate`), set there at every build.
     ``stats`` += (table builds, band updates, departure draws, hops with a big box).
-    ``clock``, ``state``, ``wt``, ``rs`` as in ``_fenwick_sampler.hop_chunk`` (``state[0]`` unused).
+    ``run``, ``rates`` (``_sums.Run``, ``_sums.Rates``; ``run.state[0]`` unused) and ``rs``
+    as in ``_fenwick_sampler.hop_chunk``; ``segments``: :data:`Segments`.
     Returns 0, or -1 on an absorbing state. The table upkeep is written out in the loop, one
     block for builds and updates (helpers taking the arrays cost their reference counts
     at every call, and updates are frequent); it also runs after the last hop, so the
     tables a call leaves match its state.
     """
+    c, acc, clock, state = run
+    wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu = rates
+    n, start, seg, E, pa, owner, upos, nun, C, rho, wu, nq, down, stats = segments
     theta = 0.8
     qi = nq - 1
     qu = uint64(qi)
@@ -403,11 +415,10 @@ class Bands(Sampler):
         self.stats = np.zeros(4, dtype=np.int64)
 
     def _run(self, hops: int, rs: np.ndarray) -> int:
-        sr = self.sr
-        return hop_chunk(self.c, self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
-                         self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.wt, sr.e,
-                         sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, self.down, hops,
-                         rs, self.acc, self.clock, self.state, self.stats)
+        segments = Segments(self.n, self.bstart, self.seg, self.E, self.pa, self.owner,
+                            self.upos, self.nun, self.C, self.rho, self.wu, self.nq, self.down,
+                            self.stats)
+        return hop_chunk(self.run, self.rates, segments, hops, rs)
 
     def check(self):
         """The common checks (the designated box: of the top class, the lowest occupied

@@ -13,6 +13,8 @@ paths); about 2.1 uniforms a hop; memory O(N) in the tree and the rate tables.
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from numba import njit, uint64
 
@@ -34,10 +36,15 @@ def refresh(c, tree, cap, kmax, kb, wt):
     return rest_sums(c, kmax, kb, wt)
 
 
+#: The state of :func:`hop_chunk` besides the common one: the tree and ``down`` (the
+#: designated box's rule, ``_sums.designate``).
+Tree = namedtuple("Tree", "tree down")
+
+
 @njit(cache=True)
-def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu, down,
-              hops, rs, acc, clock):
-    """Advance ``hops`` hops in place.
+def hop_chunk(run, rates, tree_state, hops, rs):
+    """Advance ``hops`` hops in place: ``run`` and ``rates`` (``_sums.Run``,
+    ``_sums.Rates``), ``tree_state`` (:data:`Tree`).
 
     ``state`` = [cap, k_max, kb] (int64): tree size (a power of two, grown as classes
     appear), largest class seen and the designated box's class (:func:`designate`: the
@@ -51,6 +58,9 @@ def hop_chunk(c, tree, state, wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, us
     the self-pairs of a box holding most of the weight are never proposed. ``rs``: the state of
     :func:`uniform`. Returns 0, or -1 if the total rate vanished (absorbing state).
     """
+    c, acc, clock, state = run
+    wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu = rates
+    tree, down = tree_state
     cap = state[0]
     kmax = state[1]
     kb = state[2]
@@ -150,9 +160,7 @@ class Fenwick(Sampler):
         return refresh(self.c, self.tree, cap, kmax, kb, self.wt)
 
     def _run(self, hops: int, rs: np.ndarray) -> int:
-        sr = self.sr
-        return hop_chunk(self.c, self.tree, self.state, self.wt, sr.e, sr.pin, sr.pout, sr.p_e,
-                         sr.p_in, sr.p_out, sr.use_mu, self.down, hops, rs, self.acc, self.clock)
+        return hop_chunk(self.run, self.rates, Tree(self.tree, self.down), hops, rs)
 
     def check(self):
         """The common checks, the designated box in the top class (the lowest occupied one

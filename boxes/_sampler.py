@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from ._sums import rest_sums
+from ._sums import Rates, Run, rest_sums
 
 
 class Sampler:
@@ -26,7 +26,8 @@ class Sampler:
        as the sampler takes it; ``acc`` (per class, the two clocks), ``clock`` (hops, time,
        the running sums and their peaks, time's rounding error), ``state`` (tree size,
        k_max, the designated box's class) and ``down`` (True where W_in decreases in m,
-       else None).
+       else None); ``run`` and ``rates``, the same arrays named for the kernels
+       (``_sums.Run``, ``_sums.Rates``).
     3. :meth:`start`: open a block (clocks and accumulators reset, the sums summed anew
        around the designated box, and the sampler's own per-block state).
     4. :meth:`advance`: run ``hops`` hops with the kernels' generator state ``rs``;
@@ -50,6 +51,8 @@ class Sampler:
         self.acc = np.zeros((N + 1, 4))
         self.clock = np.zeros(11)
         self.state = np.zeros(3, dtype=np.int64)
+        self.run = Run(self.c, self.acc, self.clock, self.state)  # (the same arrays)
+        self.rates = Rates(self.wt, sr.e, sr.pin, sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu)
         # the designated box of the sums (_sums.designate) where iw is largest: in the lowest
         # occupied class where iw decreases in m (1 <= m < N), else in the top class (None:
         # the kernels compile the other rule out)

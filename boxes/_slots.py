@@ -18,11 +18,13 @@ Cost: O(1) expected per hop, 2-3 uniforms for beta = 0, 1 (exact) and ~6 for pow
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 import numpy as np
 from llvmlite import ir
 from numba import njit, types, uint64
 from numba.core import cgutils
-from numba.extending import intrinsic
+from numba.extending import intrinsic, overload
 
 from ._rng import bits, mul64, peek, uniform
 from ._sampler import Sampler, require
@@ -56,9 +58,57 @@ def _swap(perm, pos, a, b):
     pos[au], pos[bu] = pos[bu], pos[au]
 
 
+#: The labelled state of :func:`hop_chunk`: ``n[b]``, ``slot[p]`` (the box of particle p),
+#: the particle lists ``nxt``, ``head`` (None where departures are drawn by particle),
+#: ``perm``, its inverse ``pos``, the envelope lines ``env``, the shapes ``h_out``, ``h_in``
+#: (None where the line is exact) and ``ahead`` (prefetch).
+Labels = namedtuple("Labels", "n slot nxt head perm pos env h_out h_in ahead")
+
+
+def _rejects(h, rs, A, B, n, b):
+    """Whether box ``b``, drawn under the line ``A + B m``, is rejected (compiled by
+    :func:`_rejects_impl`)."""
+
+
+@overload(_rejects, inline="always")
+def _rejects_impl(h, rs, A, B, n, b):
+    """No test where the line is the weight itself (``h`` None: beta = 0, 1), else a
+    uniform against ``h(n_b) / (A + B n_b)``: the type decides at compile time."""
+    if h is types.none:
+        return lambda h, rs, A, B, n, b: False
+
+    def test(h, rs, A, B, n, b):
+        nb = n[uint64(b)]
+        return not uniform(rs) * (A + B * nb) < h[uint64(nb)]
+    return test
+
+
+def _relabel(head, nxt, slot, iu, ju, j, part):
+    """A particle of box ``iu`` now in box ``j`` (compiled by :func:`_relabel_impl`)."""
+
+
+@overload(_relabel, inline="always")
+def _relabel_impl(head, nxt, slot, iu, ju, j, part):
+    """Where departures are drawn by box (``head`` an array), the head of box i's list
+    moves to box j's; else the drawn particle ``part`` (if one was drawn) is relabelled."""
+    if head is types.none:
+        def by_particle(head, nxt, slot, iu, ju, j, part):
+            if part >= 0:
+                slot[uint64(part)] = j
+        return by_particle
+
+    def by_box(head, nxt, slot, iu, ju, j, part):
+        q = head[iu]
+        qu = uint64(q)
+        head[iu] = nxt[qu]
+        nxt[qu] = head[ju]
+        head[ju] = q
+        slot[qu] = j
+    return by_box
+
+
 @njit(cache=True)
-def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_tab,
-                    pin_tab, pout_tab, p_e, p_in, p_out, use_mu, hops, rs, acc, clock, state):
+def hop_chunk(run, rates, labels, hops, rs):
     """Advance ``hops`` hops in place, O(1) expected per hop, for rates whose m-dependence
     on m >= 1 is bounded by a line: W_out(m) = g o1 h_out(m) with h_out(m) <= A_o + B_o m,
     W_in likewise; ``env = (A_o, B_o, A_i, B_i, 1/A_o, 1/B_o, 1/A_i, 1/B_i)`` (0 for 1/0).
@@ -75,14 +125,18 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
     departures are drawn by box, the head of box i's list (``head[b]``, ``nxt[p]``; None
     otherwise): the particles are exchangeable, only the multiset of ``slot`` matters.
     ``ahead``: prefetch the next hop's first reads, for arrays out of the core's cache.
-    ``clock``, ``state``, ``wt``, ``rs`` as in ``_fenwick_sampler.hop_chunk`` (``state[0]`` unused), but
-    no box is designated (``state[2]`` = -1): the sums are over all boxes. With rates at most
+    ``run``, ``rates`` (``_sums.Run``, ``_sums.Rates``; ``run.state[0]`` unused), ``rs``
+    as in ``_fenwick_sampler.hop_chunk``, and ``labels`` (:data:`Labels`), but no box is
+    designated (``state[2]`` = -1): the sums are over all boxes. With rates at most
     linear, sum_i o_i sum_j w_j - sum_i o_i w_i keeps all but log2(N / 2) bits (one box
     holding all but M - 1 particles, none empty), and no sum falls far below its peak for
     long (So is N or, for m^beta, within M^(1 - beta) of its largest), so the kernel does
     without the designated box's bookkeeping.
     Returns 0, or -1 on an absorbing state.
     """
+    c, acc, clock, state = run
+    wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu = rates
+    n, slot, nxt, head, perm, pos, env, h_out, h_in, ahead = labels
     M = n.size
     N = slot.size
     A_o, B_o, A_i, B_i = env[0], env[1], env[2], env[3]
@@ -146,14 +200,10 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
                         j = slot[uint64(min(int((u - A_i * occ) * inv[3]), N - 1))]
             if j == i:
                 continue
-            if h_out is not None:
-                ni = n[uint64(i)]
-                if not uniform(rs) * (A_o + B_o * ni) < h_out[uint64(ni)]:
-                    continue
-            if h_in is not None and not empty:
-                nj = n[uint64(j)]
-                if not uniform(rs) * (A_i + B_i * nj) < h_in[uint64(nj)]:
-                    continue
+            if _rejects(h_out, rs, A_o, B_o, n, i):
+                continue
+            if not empty and _rejects(h_in, rs, A_i, B_i, n, j):
+                continue
             break
         if ahead:  # prefetch what the next hop will read first, from its next uniforms and
             # this hop's weights: a guess (the weights change, a rejection draws more) that
@@ -180,15 +230,7 @@ def hop_chunk(c, n, slot, nxt, head, perm, pos, env, ahead, h_out, h_in, wt, e_t
         m = n[ju]
         n[iu] = k - 1
         n[ju] = m + 1
-        if head is not None:
-            q = head[iu]
-            qu = uint64(q)
-            head[iu] = nxt[qu]
-            nxt[qu] = head[ju]
-            head[ju] = q
-            slot[qu] = j
-        elif part >= 0:
-            slot[uint64(part)] = j
+        _relabel(head, nxt, slot, iu, ju, j, part)
         if k == 1:  # box i empties: it joins the empty block at its end
             _swap(perm, pos, i, perm[uint64(Z)])
             Z += 1
@@ -282,11 +324,9 @@ class Slots(Sampler):
         self.env[4:] = np.divide(1.0, w, out=np.zeros(4), where=w > 0)
 
     def _run(self, hops: int, rs: np.ndarray) -> int:
-        sr = self.sr
-        return hop_chunk(self.c, self.n, self.slot, self.nxt, self.head, self.perm, self.pos,
-                         self.env, self.ahead, self.h_out, self.h_in, self.wt, sr.e, sr.pin,
-                         sr.pout, sr.p_e, sr.p_in, sr.p_out, sr.use_mu, hops, rs, self.acc,
-                         self.clock, self.state)
+        labels = Labels(self.n, self.slot, self.nxt, self.head, self.perm, self.pos, self.env,
+                        self.h_out, self.h_in, self.ahead)
+        return hop_chunk(self.run, self.rates, labels, hops, rs)
 
     def check(self):
         """The common checks, then the labelled state: c is the histogram of n, every

@@ -34,8 +34,21 @@ summed anew, which a stable run needs rarely.
 """
 from __future__ import annotations
 
+from collections import namedtuple
+
 from numba import njit, types, uint64
 from numba.extending import overload
+
+#: The state every kernel advances: ``c[k]`` (boxes of class k), ``acc`` (per class: the
+#: two clocks, module docstring), ``clock`` (hops, time, the running sums Ro, Ri, Roi, S_mu,
+#: their peaks, time's rounding error Tl) and ``state`` (tree size, k_max, the designated
+#: box's class).
+Run = namedtuple("Run", "c acc clock state")
+
+#: The rates as the kernels take them (module docstring): ``wt[k] = (o, iw, o iw, kb)[k]``,
+#: the tables at Z empty boxes ``e``, ``pin``, ``pout``, the powers of mu ``p_e``, ``p_in``,
+#: ``p_out`` and whether mu is used at all.
+Rates = namedtuple("Rates", "wt e pin pout p_e p_in p_out use_mu")
 
 
 def powmu(mu, p):
