@@ -37,6 +37,7 @@ import numpy as np
 
 from . import _bird_kernels as K
 from .base import Chunk, ParticleModel
+from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
 from .thermostats import THERMOSTATS, coefficients
 
@@ -61,22 +62,41 @@ def cells_per_side(kernel: str, d: int, N: int, L: float, l: float) -> int:
     return n if n >= 3 else 1
 
 
+PARAMS = {
+    "d": Param(int, 2, choices=(1, 2, 3), doc="dimension of the torus"),
+    "N": Param(int, low=2, doc="number of particles"),
+    "L": Param(float, None, low=0, low_open=True, doc="side of the torus (default N^(1/d): density 1)"),
+    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
+    "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
+    "r": Param(float, low=0, high=1, doc="restitution coefficient"),
+    "dt": Param(float, low=0, low_open=True, doc="time step"),
+    "tau_c": Param(float, 0.5, low=0, low_open=True,
+                   doc="imposed collision time, p = dt/tau_c per step (paper, maxwell); >= dt"),
+    "l": Param(float, low=0, low_open=True,
+               doc="collision range (paper, maxwell); DSMC cell side (hard_sphere)"),
+    "kernel": Param(str, "paper", choices=("paper", "hard_sphere", "maxwell"),
+                    doc="collision kernel: paper's rule, inelastic hard spheres (DSMC), inelastic Maxwell"),
+    "sigma": Param(float, 1.0, low=0, low_open=True,
+                   doc="diameter (hard_sphere: collision frequency n sigma_T <|g|>)"),
+    "thermostat": Param(str, "langevin", choices=THERMOSTATS[:4], doc="driving"),
+    "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
+}
+
+
+def resolved(params: dict) -> dict:
+    """``params`` with the default side L = N^(1/d) (density 1) filled in."""
+    p = dict(params)
+    if p["L"] is None:
+        p["L"] = float(p["N"]) ** (1.0 / p["d"])
+    return p
+
+
 def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T0):
-    """Raise ValueError naming the first parameter out of range (value and allowed range)."""
+    """The rules across keys, for parameters each within its declared range (:data:`PARAMS`):
+    raise ParameterError naming the parameter, its value and what is allowed."""
     def need(ok, name, value, allowed):
         if not ok:
-            raise ValueError(f"{name} = {value!r}: must be {allowed}")
-    need(d in (1, 2, 3), "d", d, "1, 2 or 3")
-    need(isinstance(N, (int, np.integer)) and N >= 2, "N", N, "an integer >= 2")
-    need(tau > 0, "tau", tau, "> 0 (inf allowed)")
-    for name, value in (("L", L), ("T_F", T_F), ("dt", dt), ("tau_c", tau_c), ("l", l),
-                        ("sigma", sigma)):
-        need(value > 0 and math.isfinite(value), name, value, "a finite number > 0")
-    need(0.0 <= r <= 1.0, "r", r, "in [0, 1]")
-    need(kernel in K.KERNELS, "kernel", kernel, "one of " + ", ".join(map(repr, K.KERNELS)))
-    need(thermostat in THERMOSTATS, "thermostat", thermostat,
-         "one of " + ", ".join(map(repr, THERMOSTATS)))
-    need(T0 is None or (T0 >= 0 and math.isfinite(T0)), "T0", T0, "a finite number >= 0")
+            raise ParameterError(f"{name} = {value!r}: must be {allowed}")
     if kernel != "hard_sphere":
         need(tau_c >= dt, "tau_c", tau_c,
              f">= dt = {dt!r} (p = dt/tau_c is the collision probability of a step)")
@@ -116,40 +136,19 @@ def maxwell_limit(tau: float, tau_c: float, r: float, T_F: float = 1.0) -> tuple
     return M2 / d, d * M4 / ((d + 2) * M2 ** 2) - 1.0
 
 
+@declared(PARAMS)
 class Bird(ParticleModel):
-    """The Bird/DSMC process (module docstring; paper section III).
+    """The Bird/DSMC process (module docstring; paper section III). Positions start uniform
+    and velocities Gaussian of variance T0 per component; the initial state and the
+    dynamics use two streams spawned from ``rng``. Beyond the ranges of each key, the
+    cross-key rules of :func:`validate` apply (tau_c >= dt; the range l against L)."""
 
-    Parameters
-    ----------
-    d, N, L : int, int, float
-        Dimension, number of particles, side of the torus (the paper keeps N/L^d = 1).
-    tau, T_F : float
-        Relaxation time and temperature of the bath (eq. lang1).
-    r : float
-        Restitution coefficient in [0, 1].
-    dt : float
-        Time step.
-    tau_c : float
-        Imposed collision time: p = dt/tau_c (``paper``, ``maxwell``); >= dt.
-    l : float
-        Collision range (``paper``, ``maxwell``); DSMC cell side (``hard_sphere``).
-    kernel : {"paper", "hard_sphere", "maxwell"}
-    sigma : float
-        Diameter, ``hard_sphere`` only (sets the collision frequency).
-    thermostat : str
-        One of :data:`langevin.thermostats.THERMOSTATS`.
-    T0 : float, optional
-        Initial temperature per component (default T_F): velocities Gaussian, positions
-        uniform.
-    rng : None, int, numpy.random.SeedSequence or Generator
-        Root of the two streams spawned from it, initial state and dynamics
-        (:mod:`langevin.rng`).
-    """
-
-    def __init__(self, *, d, N, L, tau, T_F, r, dt, tau_c, l, kernel="paper", sigma=1.0,
-                 thermostat="langevin", T0=None, rng=None):
-        validate(d=d, N=N, L=L, tau=tau, T_F=T_F, r=r, dt=dt, tau_c=tau_c, l=l,
-                 kernel=kernel, sigma=sigma, thermostat=thermostat, T0=T0)
+    def __init__(self, *, rng=None, **params):
+        p = resolved(validate_table("Bird", params, PARAMS))
+        validate(**p)
+        d, N, L, tau, T_F, r, dt = p["d"], p["N"], p["L"], p["tau"], p["T_F"], p["r"], p["dt"]
+        tau_c, l, kernel, sigma, thermostat, T0 = (p[k] for k in ("tau_c", "l", "kernel", "sigma",
+                                                                   "thermostat", "T0"))
         self.d, self.N, self.L = int(d), int(N), float(L)
         self.tau, self.T_F, self.r, self.dt = float(tau), float(T_F), float(r), float(dt)
         self.tau_c, self.l, self.kernel, self.sigma = float(tau_c), float(l), kernel, float(sigma)

@@ -17,7 +17,7 @@ import numpy as np
 from . import _kadanoff_kernels as K
 from ._ring_kernels import empty_heap
 from .base import Chunk, InelasticCollapse, ParticleModel
-from .params import Param, ParameterError, validate_table
+from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
 
 PARAMS = {
@@ -34,10 +34,11 @@ PARAMS = {
 }
 
 
+@declared(PARAMS, dt="dt : float, optional\n    The time of one ``advance`` unit (the model is event driven: a scene sets it to its "
+                    "sampling interval); needed before ``advance``.")
 class Kadanoff(ParticleModel):
-    """Keyword arguments: the entries of :data:`PARAMS`, plus ``rng`` (:mod:`langevin.rng`)
-    and ``dt``, the time covered by one ``advance`` unit (the model is event driven: a
-    scene sets it to its sampling interval; give it before calling ``advance``)."""
+    """The Du-Li-Kadanoff wall model (module docstring): N rods between a thermal wall at
+    x = 0 and a reflecting wall at x = L, event driven."""
 
     d = 1
 

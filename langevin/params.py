@@ -8,6 +8,7 @@ meaning are written in one place (``granular describe`` prints them). A failure 
 """
 from __future__ import annotations
 
+import inspect
 import math
 from dataclasses import dataclass
 from typing import Any, Callable
@@ -128,14 +129,14 @@ def validate_table(where: str, table: Any, spec: dict[str, Param]) -> dict[str, 
     unknown = sorted(set(table) - set(spec))
     if unknown:
         raise ParameterError(f"{where}.{unknown[0]}: unknown key; allowed keys are "
-                         + ", ".join(sorted(spec)))
+                             + ", ".join(sorted(spec)))
     out = {}
     for key, param in spec.items():
         if key in table:
             out[key] = param.validate(f"{where}.{key}", table[key])
         elif param.default is REQUIRED:
             raise ParameterError(f"{where}.{key}: missing; it must be {param.allowed()}"
-                             + (f" ({param.doc})" if param.doc else ""))
+                                 + (f" ({param.doc})" if param.doc else ""))
         else:
             out[key] = param.default
     return out
@@ -144,3 +145,33 @@ def validate_table(where: str, table: Any, spec: dict[str, Param]) -> dict[str, 
 def positive(kind=float, default=REQUIRED, doc="") -> Param:
     """A strictly positive number."""
     return Param(kind, default, low=0, low_open=True, doc=doc)
+
+
+_RNG_DOC = ("rng : None, int, numpy.random.SeedSequence or Generator, optional\n"
+            "    The random streams (:mod:`langevin.rng`); None draws fresh entropy.")
+
+
+def declared(params: dict[str, Param], **more: str):
+    """Class decorator for a model whose ``__init__(self, *, rng=None, **params)`` checks
+    ``params`` against the table ``params``: ``help()`` and ``inspect.signature`` then show
+    every declared key as a keyword-only parameter with its default, and the class
+    docstring gains a numpydoc ``Parameters`` section made from the declarations (type,
+    allowed range, default, meaning), then ``rng`` and the ``more`` entries
+    (name -> numpydoc text of an extra keyword, e.g. ``dt``)."""
+    def decorate(cls):
+        empty = inspect.Parameter.empty
+        args = [inspect.Parameter("self", inspect.Parameter.POSITIONAL_ONLY)]
+        args += [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY,
+                                   default=empty if p.default is REQUIRED else p.default)
+                 for k, p in params.items()]
+        args += [inspect.Parameter(k, inspect.Parameter.KEYWORD_ONLY, default=None)
+                 for k in [*more, "rng"]]
+        cls.__init__.__signature__ = inspect.Signature(args)
+        lines = ["Parameters", "----------"]
+        for key, p in params.items():
+            default = "required" if p.default is REQUIRED else f"default {p.default!r}"
+            lines += [f"{key} : {p.allowed()}; {default}", f"    {p.doc}"]
+        lines += [text for text in more.values()] + [_RNG_DOC]
+        cls.__doc__ = inspect.cleandoc(cls.__doc__ or "") + "\n\n" + "\n".join(lines) + "\n"
+        return cls
+    return decorate

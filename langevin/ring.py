@@ -28,7 +28,7 @@ import numpy as np
 
 from . import _ring_kernels as K
 from .base import Chunk, InelasticCollapse, ParticleModel
-from .params import Param, ParameterError, validate_table
+from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
 from .thermostats import THERMOSTATS, coefficients, free_flight
 
@@ -60,17 +60,17 @@ def check(params: dict) -> None:
                          "'white_noise' or 'none' for free particles")
     if params["thermostat"] == "none" and params["T0"] == 0.0:
         raise ParameterError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
-                         "T0 must be > 0")
+                             "T0 must be > 0")
 
 
+@declared(PARAMS)
 class Ring(ParticleModel):
-    """The driven ring. Keyword arguments are the entries of :data:`PARAMS`, plus ``rng``
-    (None, int, ``np.random.SeedSequence`` or Generator, :mod:`langevin.rng`: the initial
-    state and the dynamics use two streams spawned from it).
+    """The driven ring of section II (module docstring): N rods on a ring of length L in a
+    Langevin bath, colliding with restitution r.
 
-    The initial state is N independent uniform positions and Gaussian velocities of
-    variance T0 (centre-of-mass velocity removed for ``kicks`` and ``none``, which conserve
-    momentum).
+    The initial state and the dynamics use two streams spawned from ``rng``. The initial
+    state is N independent uniform positions and Gaussian velocities of variance T0
+    (centre-of-mass velocity removed for ``kicks`` and ``none``, which conserve momentum).
     """
 
     d = 1
