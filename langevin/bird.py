@@ -39,7 +39,7 @@ from . import _bird_kernels as K
 from .base import Chunk, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
-from .thermostats import THERMOSTATS, coefficients
+from .thermostats import BATH, check_bath, coefficients
 
 #: largest cell grid, in cells per particle, a hard-sphere run may ask for (memory)
 MAX_CELLS_PER_PARTICLE = 16
@@ -66,8 +66,7 @@ PARAMS = {
     "d": Param(int, 2, choices=(1, 2, 3), doc="dimension of the torus"),
     "N": Param(int, low=2, doc="number of particles"),
     "L": Param(float, None, low=0, low_open=True, doc="side of the torus (default N^(1/d): density 1)"),
-    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
-    "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
+    **BATH,
     "r": Param(float, low=0, high=1, doc="restitution coefficient"),
     "dt": Param(float, low=0, low_open=True, doc="time step"),
     "tau_c": Param(float, 0.5, low=0, low_open=True,
@@ -78,8 +77,6 @@ PARAMS = {
                     doc="collision kernel: paper's rule, inelastic hard spheres (DSMC), inelastic Maxwell"),
     "sigma": Param(float, 1.0, low=0, low_open=True,
                    doc="diameter (hard_sphere: collision frequency n sigma_T <|g|>)"),
-    "thermostat": Param(str, "langevin", choices=THERMOSTATS[:4], doc="driving"),
-    "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
 }
 
 
@@ -146,6 +143,7 @@ class Bird(ParticleModel):
     def __init__(self, *, rng=None, **params):
         p = resolved(validate_table("Bird", params, PARAMS))
         validate(**p)
+        check_bath(p)
         d, N, L, tau, T_F, r, dt = p["d"], p["N"], p["L"], p["tau"], p["T_F"], p["r"], p["dt"]
         tau_c, l, kernel, sigma, thermostat, T0 = (p[k] for k in ("tau_c", "l", "kernel", "sigma",
                                                                    "thermostat", "T0"))

@@ -30,17 +30,14 @@ from . import _ring_kernels as K
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
-from .thermostats import THERMOSTATS, coefficients, free_flight
+from .thermostats import BATH, check_bath, coefficients, free_flight
 
 PARAMS = {
     "N": Param(int, low=2, doc="number of rods"),
     "L": Param(float, None, low=0, low_open=True, doc="ring length (default N: density 1)"),
-    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
-    "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
+    **BATH,
     "r": Param(float, low=0, high=1, doc="restitution coefficient"),
     "dt": Param(float, low=0, low_open=True, doc="time step"),
-    "thermostat": Param(str, "langevin", choices=THERMOSTATS[:4], doc="driving"),
-    "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
     "tc": Param(float, 0.0, low=0, doc="TC model time: a collision within tc of a partner's previous one is elastic (0: off)"),
     "collisions": Param(bool, True, doc="false: free particles (exact joint (x, v) update)"),
     "max_collisions": Param(int, None, low=1, doc="collapse bound: collisions in one step (default 100 N + 10^4)"),
@@ -58,9 +55,7 @@ def check(params: dict) -> None:
         raise ParameterError("params.thermostat = 'kicks': needs collisions = true (the kicks thermostat "
                          "removes the centre-of-mass velocity of an interacting gas); use 'langevin', "
                          "'white_noise' or 'none' for free particles")
-    if params["thermostat"] == "none" and params["T0"] == 0.0:
-        raise ParameterError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
-                             "T0 must be > 0")
+    check_bath(params)
 
 
 @declared(PARAMS)

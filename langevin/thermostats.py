@@ -29,7 +29,24 @@ import math
 import numpy as np
 from numba import njit
 
+from .params import Param, ParameterError
+
 THERMOSTATS = ("langevin", "white_noise", "kicks", "none", "euler")
+
+#: the bath's parameters, shared by the models it drives (ring, bird); euler is for benchmarks
+BATH = {
+    "tau": Param(float, 1.0, low=0, low_open=True, infinite=True, doc="bath relaxation time (inf: no bath)"),
+    "T_F": Param(float, 1.0, low=0, low_open=True, doc="bath temperature"),
+    "thermostat": Param(str, "langevin", choices=THERMOSTATS[:4], doc="driving"),
+    "T0": Param(float, None, low=0, doc="initial temperature (default T_F)"),
+}
+
+
+def check_bath(params: dict) -> None:
+    """The rule across the bath's keys: without a thermostat the gas must start moving."""
+    if params["thermostat"] == "none" and params["T0"] == 0.0:
+        raise ParameterError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
+                             "T0 must be > 0")
 
 
 def coefficients(thermostat: str, h: float, tau: float, T_F: float) -> tuple[float, float, bool]:

@@ -2,6 +2,7 @@
 from __future__ import annotations
 
 from langevin.bird import PARAMS, Bird, resolved, validate
+from langevin.thermostats import check_bath
 
 from . import particles, spatial
 from .scene import Model
@@ -18,9 +19,7 @@ def check(params: dict) -> None:
         validate(**resolved(params))
     except ValueError as err:
         raise SceneError(f"params.{err}") from None
-    if params["thermostat"] == "none" and params["T0"] == 0.0:
-        raise SceneError("params.T0 = 0.0: with thermostat = 'none' the gas would stay at rest; "
-                         "T0 must be > 0")
+    check_bath(params)
 
 
 def _run(scene, progress):

@@ -26,7 +26,6 @@ import scenes
 from scenes import cli, output
 from scenes import scene as S
 from scenes import sweep as SW
-from scenes.progress import Progress
 
 RING = """
 model = "ring"
@@ -310,18 +309,6 @@ def test_version(capsys):
 
 # -- interrupts ----------------------------------------------------------------------------
 
-class StopAt(Progress):
-    """Sets ``stop`` (as the first Ctrl-C would) once ``done`` reaches ``after``."""
-
-    def __init__(self, after):
-        super().__init__(1.0, enabled=False)
-        self.after = after
-
-    def update(self, done):
-        super().update(done)
-        self.stop = self.stop or done >= self.after
-
-
 BOXES = {"model": "boxes", "seed": 2,
          "params": {"N": 300, "M": 100, "method": "gillespie", "hops": 64000, "burn_in": 1.0},
          "observe": {"density_pdf": True, "P0": True, "alpha": True}}
@@ -332,8 +319,8 @@ BOXES = {"model": "boxes", "seed": 2,
     (64000 + 1000, {"density_pdf", "P0"}),            # one chunk: too few to fit alpha
     (1e12, {"density_pdf", "P0", "alpha"}),           # not interrupted
 ])
-def test_a_boxes_run_interrupted_early_ends_interrupted(after, kept):
-    result = scenes.run(BOXES, StopAt(after))
+def test_a_boxes_run_interrupted_early_ends_interrupted(after, kept, stop_after):
+    result = scenes.run(BOXES, stop_after(after))
     assert result["status"] == ("ok" if after > 1e9 else "interrupted")
     assert set(result["observables"]) == kept
     assert bool(result["warnings"]) == (after < 1e9)

@@ -84,20 +84,8 @@ def test_only_asked_observables_are_recorded():
     assert list(res["observables"]) == ["W"]
 
 
-class StopAfter(Progress):
-    """A progress that asks to stop after a given amount of work, as a first Ctrl-C does."""
-
-    def __init__(self, after):
-        super().__init__(1.0, enabled=False)
-        self.after = after
-
-    def update(self, done):
-        super().update(done)
-        self.stop = self.stop or done >= self.after
-
-
-def test_interrupt_keeps_the_work_done():
-    res = scenes.run(SMALL, StopAfter(after=25.0))
+def test_interrupt_keeps_the_work_done(stop_after):
+    res = scenes.run(SMALL, stop_after(25.0))
     assert res["status"] == "interrupted"
     assert res["observables"]["T_g"]["samples"] < 80
     assert res["observables"]["T_g"]["samples"] >= 35
