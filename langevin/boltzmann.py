@@ -118,7 +118,7 @@ class StationaryPdf:
     T, a2 : float
         Exact T* = <v_x^2> and a2* = <v_x^4>/(3 T*^2) - 1 (:func:`taylor_coefficients`).
     coef : ndarray
-        Chebyshev coefficients of Phi in y = 2 k^2/X_max - 1, X_max = ``k_max``^2.
+        Chebyshev coefficients of Phi in y = 2 k^2/X_max - 1, X_max = (``k_max``)^2.
     residual : float
         Largest |(fixed-point map of Phi) - Phi| at the nodes after the last Newton step.
     iterations : int

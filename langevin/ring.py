@@ -17,7 +17,9 @@ and move by the exact joint (x, v) Gaussian transition for any dt.
 
 Stationary energy balance of this scheme (exact in expectation): with T_g the mean of
 v^2 at step boundaries, the power injected by the Langevin bath is
+
     P_in = (T_F - T_g) sinh(dt/tau) / dt   (-> (T_F - T_g)/tau, eq. relazionewt, as dt -> 0),
+
 and in a stationary state it equals W, the power dissipated in collisions.
 """
 from __future__ import annotations

@@ -4,8 +4,10 @@
 
 The mean-field force F_i = (1/N) sum_j g(v_i - v_j) never costs O(N^2):
 
-``"linear"``   g = -gamma u: F_i = -gamma (v_i - <v>), exact, O(N).
-``"sorted"``   g = -sign(u) x (polynomial in |u| on [0, u_c) and on [u_c, inf), integer
+``"linear"``
+               g = -gamma u: F_i = -gamma (v_i - <v>), exact, O(N).
+``"sorted"``
+               g = -sign(u) x (polynomial in |u| on [0, u_c) and on [u_c, inf), integer
                powers up to 4: linear, two-regime with beta' = 0 or 1, power laws such as
                -u^3, -u|u|, -sign(u) given as expressions): one sort and prefix sums,
                exact to round-off, O(N log N). A non-integer power |u|^beta' beyond u_c
@@ -13,7 +15,8 @@ The mean-field force F_i = (1/N) sum_j g(v_i - v_j) never costs O(N^2):
                (prefix sums again) and ~110 exponentials, each summed in O(N) by a running
                sum over the sorted velocities: relative error < 1e-11, O(N log N + 110 N);
                ``auto`` takes the faster ``fft`` for it.
-``"fft"``      any g: cloud-in-cell deposit of the N velocities on ``bins`` nodes over
+``"fft"``
+               any g: cloud-in-cell deposit of the N velocities on ``bins`` nodes over
                [min v, max v], FFT convolution with g at the node lags, linear interpolation
                back. This is the bilinear interpolant of g(x - y) at (v_i, v_j), so for a
                twice-differentiable g the error is at most (Delta^2 / 4) sup|g''|,

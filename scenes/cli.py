@@ -1,4 +1,4 @@
-"""The ``granular`` command.
+"""The ``granular`` command::
 
     granular run [SCENE.toml] -o DIR     run a scene (default: the embedded Fig. 8 scene);
                                          --overwrite to replace the result DIR holds
