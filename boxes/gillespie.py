@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from langevin.rng import generator
 from langevin.stats import block_stderr
 
 from ._bands import Bands, bands
@@ -269,8 +270,9 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         then NaN (run at least ``chunks * N`` hops).
     snapshots : bool
         Keep the occupancy histogram at every chunk end.
-    rng : numpy Generator or int seed
-        The random stream (``np.random.default_rng(rng)`` for an int or None).
+    rng : None, int, numpy SeedSequence or Generator
+        The random stream (:mod:`langevin.rng`: an int gives ``np.random.default_rng(int)``,
+        as a scene's ``seed`` does).
     progress : scenes.progress.Progress, optional
         Updated after every chunk, burn-in included; when ``progress.stop`` is set the run
         ends early and the averages cover the chunks done (set during the burn-in: nothing
@@ -293,7 +295,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     if sampler not in SAMPLERS:
         raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     model = make(rates, beta).bind(N, M)
-    rng = rng if isinstance(rng, np.random.Generator) else np.random.default_rng(rng)
+    rng = generator(rng)
     m = np.arange(N + 1)
     n = _placement(N, M, rng)
     c = np.bincount(n, minlength=N + 1).astype(np.int64)
