@@ -43,9 +43,15 @@ of the same one. Expected: the Bird histogram agrees with the exact law and not 
 Gaussian (its chi-square against the mean-field law grows with the sample).
 
 Paper: section III (eq. boltzmann, the Bird process) and section V (eqs. angelo1-angelo5).
-Seeds: Bird rng = 2026 (``--seed``). Run time (one core, 2-core shared machine, numba
-kernels cached): --quick (N = 1000, 100 samples) about 10 s; full size (N = 4000, 400
-samples) about 2.5 min.
+Seeds: Bird rng = 2026 (``--seed``). Run time, measured on a shared 2-core machine (numba
+kernels cached): --quick (N = 1000, 100 samples, 1e5 values of v_x) 15 s; full size
+(N = 4000, 400 samples, 1.6e6 values) 610 s. The cost grows as N^2: with l covering the
+torus, each collision of the kernel lists all N candidates to draw one uniformly.
+
+Measured (seed 2026): --quick T = 0.7285 +- 0.0028, a2 = 0.036 +- 0.005 against T* =
+0.72727, a2* = 0.03541, chi2/dof = 0.99 (p = 0.49) against the exact law and 2.97
+(p = 2e-8) against the mean-field Gaussian; full T = 0.72656 +- 0.00059, a2 = 0.0343 +-
+0.0012, chi2/dof = 1.05 (p = 0.40) and 23.0 (p = 5e-138).
 
     python examples/compare_bird_boltzmann.py --quick -o out/
 """
@@ -163,7 +169,7 @@ def figure(res, out: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small size (about 10 s)")
+    ap.add_argument("--quick", action="store_true", help="small size (about 15 s)")
     ap.add_argument("-o", "--out", default=".", help="folder for the figure (default: .)")
     ap.add_argument("--seed", type=int, default=2026, help="rng of the Bird run (default 2026)")
     args = ap.parse_args(argv)

@@ -32,7 +32,9 @@ Equal dissipation at equal T gives
     gamma = chi (1 - r^2)/2   (= chi q (2 - q)/2, ~ chi q as r -> 1),
 
 and the mean-field temperature is then T_MF = T_F/(1 + gamma tau) (the exact Gaussian law
-for linear g: 2(T_F - T)/tau = 2 gamma T). Matching gamma to the measured W/T instead would
+for linear g: 2(T_F - T)/tau = 2 gamma T). For comparison the script also prints
+T_F/(1 + 2 chi q tau), eq. (gdichi) read with gamma = 2 chi q (the pair's 1/N dropped):
+2 chi q = 0.6 chi against chi (1 - r^2)/2 = 0.255 chi at r = 0.7, a stronger dissipation. Matching gamma to the measured W/T instead would
 be circular: with W = (T_F - T)/tau it returns the ring's own T_g whatever the physics.
 
 What agreement is expected.
@@ -52,8 +54,16 @@ What agreement is expected.
 
 Paper: section V (eqs. angelo1-angelo5, gdichi, stima), section II (Fig. 2: T_g against r
 at several tau). Seeds: ring rng = 100 + i, particles rng = 200 + i for the i-th tau
-(``--seed`` shifts both). Run time (one core of a shared 2-core machine, numba kernels
-cached): --quick about 40 s; full size (10x the durations, N = 10^4 particles) about 6 min.
+(``--seed`` shifts both). Run time, measured on a shared 2-core machine (numba kernels
+cached): --quick 23 s; full size (10x the ring's durations, N = 10^4 particles, 1000
+samples) 41 s.
+
+Measured at full size (tau = 0.1, 1, 10, 100): ring T_g = 0.9676(33), 0.7852(26),
+0.3728(26), 0.1175(13); mean-field law 0.9644(3), 0.7428(13), 0.2643(34), 0.0428(9), i.e.
+-0.3 %, -5.4 %, -29 %, -64 %; kappa = 0.850(10), 0.797(7), 0.609(12), 0.336(8); particles
+against the scheme's exact variance +1.5, -0.7, +1.5, +2.3 stderr. The chaos estimate holds
+only where the bath keeps the gas near T_F; already at tau = 0.1 the colliding pairs carry
+85 % of the chaos value of u^2 (neighbouring rods' velocities are correlated in 1D).
 
     python examples/compare_meanfield_ring.py --quick -o out/
 """
@@ -136,7 +146,8 @@ def run(size: str, seed: int) -> list[dict]:
         part = measure_particles(gamma, tau, s["N_mf"], s["samples"], seed + 200 + i)
         kappa = 2.0 * W / (chi * (1.0 - R * R) * T)
         s_kappa = kappa * math.sqrt((sW / W) ** 2 + (schi / chi) ** 2 + (sT / T) ** 2)
-        rows.append({"tau": tau, "T_ring": T, "se_ring": sT, "chi": chi, "se_chi": schi,
+        gamma_paper = 2.0 * chi * (1.0 - R)            # eq. (gdichi) read as gamma = 2 chi q
+        rows.append({"tau": tau, "T_paper": T_F / (1.0 + gamma_paper * tau), "T_ring": T, "se_ring": sT, "chi": chi, "se_chi": schi,
                      "W": W, "se_W": sW, "gamma": gamma, "se_gamma": s_gamma,
                      "T_law": law.T_g, "T_exact": exact, "se_law": s_law, "residual": law.residual,
                      "T_part": part["value"], "se_part": part["stderr"], "h": part["h"],
@@ -151,6 +162,7 @@ def figure(rows, size, out: Path) -> Path:
                 ms=5, capsize=2, label=f"ring N={N_RING}, r={R}")
     ax.errorbar(tau, [r["T_law"] for r in rows], yerr=[r["se_law"] for r in rows], fmt="s--",
                 ms=5, capsize=2, mfc="none", label="mean-field law, gamma = chi (1-r^2)/2")
+    ax.plot(tau, [r["T_paper"] for r in rows], "k:", lw=1, label="T_F/(1 + 2 chi q tau), q = 1-r")
     ax.errorbar(tau, [r["T_part"] for r in rows], yerr=[r["se_part"] for r in rows], fmt="x",
                 ms=7, capsize=2, label="mean-field particles")
     ax.set_xscale("log")
@@ -171,7 +183,7 @@ def figure(rows, size, out: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small size (about 40 s)")
+    ap.add_argument("--quick", action="store_true", help="small size (about 25 s)")
     ap.add_argument("-o", "--out", default=".", help="folder for the figure (default: .)")
     ap.add_argument("--seed", type=int, default=0, help="added to the stated seeds (default 0)")
     args = ap.parse_args(argv)
@@ -194,7 +206,7 @@ def main(argv=None) -> int:
               f"scheme - law {r['T_scheme'] - r['T_law']:+.5f} (h, 1/N bias)")
         d = r["T_law"] - r["T_ring"]
         print(f"    mean field - ring: {d:+.5f} ± {math.hypot(r['se_law'], r['se_ring']):.5f} "
-              f"({d / r['T_ring']:+.1%}); kappa = <u^2>_coll/(4 T_g) = {r['kappa']:.4f} ± {r['se_kappa']:.4f}")
+              f"({d / r['T_ring']:+.1%}); with gamma = 2 chi q: T = {r['T_paper']:.5f}; kappa = <u^2>_coll/(4 T_g) = {r['kappa']:.4f} ± {r['se_kappa']:.4f}")
     print(f"figure: {figure(rows, size, out)}")
     wall = time.perf_counter() - t0
     print(f"run time {wall:.1f} s")

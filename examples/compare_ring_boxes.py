@@ -20,21 +20,29 @@ errors over 16 blocks of samples). It is set against
 What agreement is expected. The biased model is a caricature of clustering (landing on a
 box in proportion to its content mimics an inelastic collision with a cluster), not a
 derivation from the ring: the paper claims the form e^{-alpha m}/m and alpha ~ 0.14 at this
-point, and the model's own alpha (0.130) is close to it. Expected: the fitted alpha over
-3 <= m <= 20 near 0.14 (paper_checks/sec4_fit_ring found 0.141 +- 0.001 at 40000 time
-units), chi2/dof of order 1 there; over all m >= 1 the 1/m form fails at small m (the ring
-has fewer empty and singly occupied boxes than 1/m gives), so chi2/dof >> 1 there, and the
-parameter-free law follows the ring within some tens of per cent over three decades, not
-within the errors. The finite-M chain differs from the mean-field law by O(1/M).
+point, and the model's own alpha (0.1303) is close to it. Expected, and found: the fitted
+alpha over 3 <= m <= 20 near 0.14 (within its fit-range systematic; the form is not exact
+at the full size's precision, chi2/dof ~ 8 there); over all m >= 1 the 1/m form fails at
+small m, so chi2/dof >> 1; the parameter-free law follows the ring within ~15 % for
+2 <= m <= 25, but the ring has twice its empty boxes (f_M(0) = 0.24 against 0.12), 0.6 of its
+single rods, and a heavier tail (x2 at m ~ 50): not within the errors. The finite-M chain
+differs from the mean-field law by O(1/M) (visible only in the far tail).
 
-Note on the point: the brief for this script said N = 200, M = 80; those are Fig. 7's
-(entropy). Fig. 9's caption and section IV ("in the case N = 300, M = 100 of the
+Not used: :func:`boxes.finite_law` (the exact finite chain) enumerates the partitions of
+N = 300 into at most M = 100 parts, 9.2e15 states; the finite chain is simulated instead.
+
+Measured (seeds 950, 951): --quick alpha(3..20) = 0.1426 +- 0.0022 (fit-range systematic
+0.017), chi2/dof 1.67 on 16 dof; alpha(m >= 1) = 0.1110 +- 0.0012, chi2/dof 27.9; full
+alpha(3..20) = 0.1417 +- 0.0006 (systematic 0.010), chi2/dof 7.5 on 16 dof; alpha(m >= 1) =
+0.1104 +- 0.0003, chi2/dof 194 on 55 dof.
+
+Note on the point: N = 200, M = 80 are Fig. 7's (entropy), not Fig. 9's. Fig. 9's caption and section IV ("in the case N = 300, M = 100 of the
 one-dimensional model of Sect. II") give N = 300, M = 100, used here.
 
 Seeds: ring rng = 950, Gillespie rng = 951 (``--seed`` sets the ring's; the chain's is
-seed + 1). Run time (one core of a shared 2-core machine, numba kernels cached): --quick
-(burn-in 300, 2000 time units) about 20 s; full size (burn-in 1000, 40000 time units)
-about 4 min.
+seed + 1). Run time, measured on a shared 2-core machine (numba kernels cached):
+--quick (burn-in 300, 2000 time units, 10^7 hops) 7 s; full size (burn-in 1000, 40000 time
+units, 10^8 hops) 28 s.
 
     python examples/compare_ring_boxes.py --quick -o out/
 """
@@ -140,7 +148,7 @@ def figure(res, out: Path) -> Path:
 
 def main(argv=None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--quick", action="store_true", help="small size (about 20 s)")
+    ap.add_argument("--quick", action="store_true", help="small size (about 10 s)")
     ap.add_argument("-o", "--out", default=".", help="folder for the figure (default: .)")
     ap.add_argument("--seed", type=int, default=950, help="rng of the ring (default 950)")
     args = ap.parse_args(argv)
