@@ -37,6 +37,7 @@ import multiprocessing
 import os
 import shutil
 import signal
+import sys
 import threading
 import time
 import tomllib
@@ -50,7 +51,7 @@ import numpy as np
 from . import scene as S
 from .output import OutputError, check_folder
 from .progress import INTERRUPTS, Progress
-from .spec import Param, SceneError, scene_errors
+from .spec import Param, SceneError, duration_words, scene_errors
 
 SECTIONS = ("params", "time")
 _RANGE = {"start", "stop", "num", "scale"}
@@ -123,12 +124,16 @@ class Sweep:
     def label(self, i: int) -> str:
         return ", ".join(f"{k} = {v!r}" for k, v in self.coords(i).items())
 
-    def validate(self) -> None:
-        """Load every point's scene (one replica of each); raise naming the axis and value."""
+    def validate(self) -> float:
+        """Load every point's scene (one replica of each); raise naming the axis and value.
+        Returns the sweep's estimated one-core run time in seconds (0 where no model
+        estimates it; see :class:`scenes.spec.Budget`)."""
         reps = next((len(a.values) for a in self.axes if a.name == "replica"), 1)
+        seconds = 0.0
         for i in range(0, len(self), reps):   # replica is the last axis: its 0th of each
             try:
-                S.load(self.scene(i))
+                budget = S.load(self.scene(i)).budget
+                seconds += reps * (budget.seconds if budget is not None else 0.0)
             except SceneError as err:
                 text = str(err)
                 culprit = next((k for k in self.coords(i) if k != "replica"
@@ -136,6 +141,7 @@ class Sweep:
                 where = (f"axes.{culprit} = {self.coords(i)[culprit]!r}" if culprit
                          else "scene")
                 raise SceneError(f"{where}: {text} (point {i}: {self.label(i)})") from None
+        return seconds
 
 
 def _split(key: str) -> tuple[str, str]:
@@ -436,7 +442,11 @@ def run(sweep: Sweep, out, *, workers: int | None = None, scheduler: str | None 
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
         raise SceneError(f"--workers = {workers!r}: must be an integer >= 1")
     out = check_folder("-o", out)
-    sweep.validate()
+    seconds = sweep.validate()
+    if seconds > 60:
+        print(f"granular sweep: estimated {duration_words(seconds)} of one-core run time for "
+              f"{len(sweep)} points; Ctrl-C or SIGTERM stops it with the finished points kept",
+              file=sys.stderr)
     replace = _other(sweep, out, overwrite)
     out.mkdir(parents=True, exist_ok=True)
     with open(out / ".lock", "w") as lock:   # released when closed, or when the process dies
