@@ -434,9 +434,16 @@ def run(sweep: Sweep, out, *, workers: int | None = None, scheduler: str | None 
     bar : bool, optional
         Draw the progress bar; default: when stderr is a terminal.
 
-    Returns ``{"points", "done", "failed", "left", "ran", "interrupted", "lost"}`` (``lost``:
-    point -> error of the points the runner lost, e.g. to a dead worker; they stay left, for
-    a rerun). Ctrl-C or SIGTERM once: no new point starts and the running ones finish and
+    Returns
+    -------
+    dict
+        ``{"points", "done", "failed", "left", "ran", "interrupted", "lost"}`` (``lost``:
+        point -> error of the points the runner lost, e.g. to a dead worker; they stay left, for
+        a rerun).
+
+    Notes
+    -----
+    Ctrl-C or SIGTERM once: no new point starts and the running ones finish and
     are written; twice: the workers are stopped.
     """
     if workers is not None and (isinstance(workers, bool) or not isinstance(workers, int) or workers < 1):
