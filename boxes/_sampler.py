@@ -8,12 +8,14 @@ O(k_max), plus what the sampler's own state needs; the hops are the kernel's.
 """
 from __future__ import annotations
 
+from abc import ABC, abstractmethod
+
 import numpy as np
 
 from ._sums import Rates, Run, rest_sums
 
 
-class Sampler:
+class Sampler(ABC):
     """A way to draw the hops of N balls in M boxes, with the state it keeps.
 
     A sampler is built from the rates in separable form ``sr`` (``gillespie.separable``;
@@ -83,9 +85,9 @@ class Sampler:
         self.touched = max(self.touched, self.k_max)
         return code
 
+    @abstractmethod
     def _run(self, hops: int, rs: np.ndarray) -> int:
-        """The sampler's kernel."""
-        raise NotImplementedError
+        """The sampler's kernel (each sampler defines it)."""
 
     def averages(self) -> tuple[np.ndarray, np.ndarray, float, float]:
         """Close the block: ``(sum_h, sum_t, hops, time)``, the box counts of the classes
