@@ -63,6 +63,24 @@ def build_cells(x, L, nc, cell_of, start, order):
         order[start[c]] = i
 
 
+@njit(cache=True, inline="always")
+def neighbour_cell(ci, off, nc, nb, d):
+    """Index of the cell at offset number ``off`` from cell ``ci``: the offset's base-nb
+    digits (nb = 3: -1, 0, 1; nb = 1: 0) per coordinate, last coordinate first, as
+    :func:`build_cells` encodes the cells of an nc^d grid."""
+    shift = 1 if nb == 3 else 0
+    c = 0
+    mult = 1
+    for _ in range(d):
+        q = ci % nc
+        ci //= nc
+        dq = off % nb - shift
+        off //= nb
+        c += ((q + dq) % nc) * mult
+        mult *= nc
+    return c
+
+
 @njit(cache=True)
 def candidates(i, x, L, l, nc, cell_of, start, order, cand):
     """Write into ``cand`` the particles j != i within minimum-image distance l of i
@@ -70,22 +88,10 @@ def candidates(i, x, L, l, nc, cell_of, start, order, cand):
     searched (cell side >= l); with nc == 1 the single cell holds everyone."""
     d = x.shape[1]
     nb = 3 if nc >= 3 else 1
-    shift = 1 if nb == 3 else 0
     l2 = l * l
     k = 0
-    n_off = nb ** d
-    for off in range(n_off):
-        cc = cell_of[i]
-        o = off
-        c = 0
-        mult = 1
-        for _ in range(d):          # last coordinate first, as build_cells encodes it
-            q = cc % nc
-            cc //= nc
-            dq = o % nb - shift
-            o //= nb
-            c += ((q + dq) % nc) * mult
-            mult *= nc
+    for off in range(nb ** d):
+        c = neighbour_cell(cell_of[i], off, nc, nb, d)
         for idx in range(start[c], start[c + 1]):
             j = order[idx]
             if j == i:

@@ -12,25 +12,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._bird_kernels import build_cells
-
-
-@njit(cache=True)
-def _neighbour_cell(ci, off, nc, nb, d):
-    """Index of the cell at offset number ``off`` (base-nb digits, -1..1) from cell ci."""
-    shift = 1 if nb == 3 else 0
-    cc = ci
-    o = off
-    c = 0
-    mult = 1
-    for _ in range(d):
-        q = cc % nc
-        cc //= nc
-        dq = o % nb - shift
-        o //= nb
-        c += ((q + dq) % nc) * mult
-        mult *= nc
-    return c
+from ._bird_kernels import build_cells, neighbour_cell
 
 
 @njit(cache=True)
@@ -59,7 +41,7 @@ def pair_histogram(x, L, R2, nc):
     nb = 3 if nc >= 3 else 1
     for i in range(N):
         for off in range(nb ** d):
-            c = _neighbour_cell(cell_of[i], off, nc, nb, d)
+            c = neighbour_cell(cell_of[i], off, nc, nb, d)
             for t in range(start[c], start[c + 1]):
                 j = order[t]
                 if j <= i:
@@ -83,7 +65,7 @@ def neighbour_counts(x, L, R, nc):
     nb = 3 if nc >= 3 else 1
     for i in range(N):
         for off in range(nb ** d):
-            c = _neighbour_cell(cell_of[i], off, nc, nb, d)
+            c = neighbour_cell(cell_of[i], off, nc, nb, d)
             for t in range(start[c], start[c + 1]):
                 j = order[t]
                 if j <= i:
