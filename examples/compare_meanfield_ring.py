@@ -74,7 +74,6 @@ import math
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -102,9 +101,8 @@ def measure_ring(tau: float, scale: float, seed: int) -> dict:
     sim = Ring(N=N_RING, L=float(N_RING), tau=tau, T_F=T_F, r=R, dt=ring_dt(tau), tc=TC, rng=seed)
     duration = scale * max(200.0, 20.0 * tau)
     obs = {"T_g": O.granular_temperature(), "chi": O.collision_rate(), "W": O.dissipated_power()}
-    quiet = SimpleNamespace(stop=False, total=0.0, update=lambda done: None)
     return simulate(sim, obs.values(), burn_in=max(20.0, 5.0 * tau), duration=duration,
-                    sample_every=duration / 1000, progress=quiet,
+                    sample_every=duration / 1000,
                     results=lambda: {k: o.result() for k, o in obs.items()})
 
 

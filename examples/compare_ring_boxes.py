@@ -52,7 +52,6 @@ import argparse
 import sys
 import time
 from pathlib import Path
-from types import SimpleNamespace
 
 import numpy as np
 
@@ -75,9 +74,8 @@ def measure_ring(size: str, seed: int) -> dict:
     sim = Ring(N=N, L=float(N), tau=TAU, T_F=1.0, r=R, dt=DT, tc=TC, rng=seed)
     n_samples = int(round(s["duration"] / SAMPLE_EVERY))
     obs = DensityPdf(sim.L, M, N, n_samples)
-    quiet = SimpleNamespace(stop=False, total=0.0, update=lambda done: None)
     return simulate(sim, [obs], burn_in=s["burn_in"], duration=s["duration"],
-                    sample_every=SAMPLE_EVERY, progress=quiet, results=obs.result)
+                    sample_every=SAMPLE_EVERY, results=obs.result)
 
 
 def goodness(f, se, P, m_min=1):

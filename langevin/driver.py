@@ -10,18 +10,32 @@ from __future__ import annotations
 from typing import Callable
 
 
+class Silent:
+    """A progress that draws nothing and never asks to stop (the default of
+    :func:`simulate`; ``scenes.progress.Progress`` draws a bar and turns Ctrl-C into
+    ``stop``)."""
+
+    stop = False
+    total = 0.0
+
+    def update(self, done: float) -> None:
+        """Nothing to draw."""
+
+
 def chunk_steps(sim, sample_every: float) -> int:
     """Steps per chunk so that a chunk lasts ``sample_every`` (at least one step)."""
     return max(1, int(round(sample_every / sim.dt)))
 
 
 def simulate(sim, observers, *, burn_in: float, duration: float, sample_every: float,
-             progress, results: Callable[[], dict]) -> dict:
+             results: Callable[[], dict], progress=None) -> dict:
     """Run ``sim`` for ``burn_in`` then ``duration`` (model time), calling every observer
     after each production chunk of ``sample_every``; return ``results()``.
 
-    ``observers`` is an iterable of :class:`langevin.observables.Observer`.
+    ``observers`` is an iterable of :class:`langevin.observables.Observer`; ``progress``
+    (optional, default :class:`Silent`) has ``total``, ``update(done)`` and ``stop``.
     """
+    progress = Silent() if progress is None else progress
     n = chunk_steps(sim, sample_every)
     chunk_time = n * sim.dt
     n_burn = int(round(burn_in / chunk_time))
