@@ -4,9 +4,24 @@ import math
 import numpy as np
 import pytest
 import scipy.stats
+import sympy as sp
 
 from langevin.stats import block_means, scalar
 from meanfield import FokkerPlanck, Grid, NotConverged, forces, particles, solve, tail_fits
+
+
+def test_eq_angelo4_as_printed_has_a_sign_typo():
+    """The paper's solution P ~ exp(-(tau/T_F)(v^2/(2 tau) + U)), U' = -G, solves the zero-flux
+    condition (-v/tau + G - (T_F/tau) d/dv) P = 0 exactly; the printed eq. (angelo4), with
+    + (T_F/tau) d/dv, leaves 2 (G - v/tau) P: 2 v (-gamma tau - 1)/tau P for g = -gamma u."""
+    v, tau, T_F, gamma = sp.symbols("v tau T_F gamma", positive=True)
+    G = -gamma * v                      # G(v) = int P(v') g(v - v') dv' for g = -gamma u, <v> = 0
+    U = -sp.integrate(G, v)
+    P = sp.exp(-(tau / T_F) * (v ** 2 / (2 * tau) + U))
+    zero_flux = -v / tau * P + G * P - T_F / tau * sp.diff(P, v)
+    printed = -v / tau * P + G * P + T_F / tau * sp.diff(P, v)
+    assert sp.simplify(zero_flux) == 0
+    assert sp.simplify(printed / P - 2 * v * (-gamma * tau - 1) / tau) == 0
 
 
 def test_linear_law_is_the_exact_gaussian():
