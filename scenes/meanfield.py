@@ -23,7 +23,7 @@ from langevin.rng import generator
 from langevin.stats import block_means, mean_stderr, scalar
 from meanfield import fokker_planck as fp
 from meanfield import forces, particles, stationary
-from scenes.spec import Budget, Param, SceneError
+from scenes.spec import Budget, Param, SceneError, refuse_beyond_duration
 
 from .scene import Model
 
@@ -236,10 +236,9 @@ def _grid_results(grid, P, force, p, want, pdf_opts):
 def plan(p: dict, time: dict, observe: dict) -> Budget:
     """Time step and sampling against the run's length; memory and run time (particles:
     ~50 bytes a particle, ~2e6 particle-steps/s for the sorted sums on one core)."""
+    refuse_beyond_duration(time["duration"], (("params.dt", p["dt"]),
+                                              ("time.sample_every", time["sample_every"])))
     duration = time["duration"]
-    for key, value in (("params.dt", p["dt"]), ("time.sample_every", time["sample_every"])):
-        if value > duration:
-            raise SceneError(f"{key} = {value!r}: must not exceed time.duration = {duration!r}")
     if p["method"] != "particles":
         return Budget(8.0 * p["cells"] * 64, 0.0, f"params.cells = {p['cells']}")
     steps = p["N"] * (time["burn_in"] + duration) / p["dt"]

@@ -5,7 +5,7 @@ from __future__ import annotations
 from langevin import observables as O
 from langevin.driver import chunk_steps, simulate
 
-from .spec import Budget, Param, SceneError
+from .spec import Budget, Param, SceneError, refuse_beyond_duration
 
 TIME = {
     "burn_in": Param(float, 0.0, low=0, doc="time discarded before measuring"),
@@ -56,13 +56,8 @@ def plan(unit: str, bytes_per_particle: float, steps_per_second: float | None, d
     ``steps_per_second`` particle-steps per second (None: event driven, no estimate)."""
     def check(params, time, observe):
         N, dt, duration = params["N"], params.get("dt"), time["duration"]
-        if dt is not None and dt > duration:
-            raise SceneError(f"time.duration = {duration!r}: must be >= params.dt = {dt!r} "
-                             "(at least one step)")
         every = sample_every(time, dt)
-        if every > duration:
-            raise SceneError(f"time.sample_every = {every!r}: must not exceed time.duration = "
-                             f"{duration!r}")
+        refuse_beyond_duration(duration, (("params.dt", dt), ("time.sample_every", every)))
         tracked = 0
         for name in ("msd", "D", "vacf"):
             if name in observe:

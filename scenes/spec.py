@@ -69,6 +69,14 @@ def duration_words(seconds: float) -> str:
     return f"{seconds:.3g} s"
 
 
+def refuse_beyond_duration(duration: float, intervals) -> None:
+    """Raise :class:`SceneError` for the first ``(key, value)`` of ``intervals`` (a time
+    step, a sampling interval; None: not used) longer than the run's ``duration``."""
+    for key, value in intervals:
+        if value is not None and value > duration:
+            raise SceneError(f"{key} = {value!r}: must not exceed time.duration = {duration!r}")
+
+
 def refuse_beyond_memory(budget: Budget, fraction: float = 0.8) -> None:
     """Raise :class:`SceneError` where ``budget`` needs more than ``fraction`` of this
     machine's memory."""
