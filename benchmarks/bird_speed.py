@@ -14,7 +14,7 @@ Prints markdown tables (medians of repeated timings, one core, numba):
 5. the error of T_g against its Boltzmann-limit value as dt -> 0, and the measured order;
 6. ``--boltzmann-path``: the whole Boltzmann limit (dt, l, N) -> (0, 0, inf) and its separate
    legs, errors of T_g, a2 and the velocity pdf against CPU time, against the exact
-   reference :func:`langevin.boltzmann.stationary_pdf`; writes bird_boltzmann_limit.{json,png}.
+   reference :func:`granukin.langevin.boltzmann.stationary_pdf`; writes bird_boltzmann_limit.{json,png}.
 """
 from __future__ import annotations
 
@@ -34,12 +34,12 @@ sys.path.insert(0, __file__.rsplit("/benchmarks/", 1)[0])
 
 from _timing import median_time
 
-from langevin import spatial as S  # noqa: E402
-from langevin.bird import Bird, maxwell_limit, step_reference  # noqa: E402
-from langevin.boltzmann import stationary_pdf  # noqa: E402
-from langevin.observables import VelocityPdf  # noqa: E402
-from langevin.plotting import save, subplots  # noqa: E402
-from langevin.stats import scalar  # noqa: E402
+from granukin.langevin import spatial as S  # noqa: E402
+from granukin.langevin.bird import Bird, maxwell_limit, step_reference  # noqa: E402
+from granukin.langevin.boltzmann import stationary_pdf  # noqa: E402
+from granukin.langevin.observables import VelocityPdf  # noqa: E402
+from granukin.langevin.plotting import save, subplots  # noqa: E402
+from granukin.langevin.stats import scalar  # noqa: E402
 
 RANGE = {1: 0.4, 2: 0.63, 3: 0.8}
 
@@ -166,7 +166,7 @@ def boltzmann_limit(N=2000, tau=1.0, tau_c=0.5, r=0.5, d=2, T_F=1.0):
     space, P(candidate) = 1). Each particle starts collisions at rate 1/tau_c and a
     collision loses (1 - r^2)(g.s)^2/4, <(g.s)^2> = 2 T for uncorrelated partners, so
     dT/dt = 2 (T_F - T)/tau - (1 - r^2) T/(d tau_c) and T* = T_F / (1 + tau (1 - r^2)/(2 d tau_c));
-    a2* from :func:`langevin.bird.maxwell_limit` (exact moment closure). Finite N biases both by O(1/N) (a Gaussian sample's a2 has
+    a2* from :func:`granukin.langevin.bird.maxwell_limit` (exact moment closure). Finite N biases both by O(1/N) (a Gaussian sample's a2 has
     mean -2/(N d + 2))."""
     T_star, a2_star = maxwell_limit(tau, tau_c, r, T_F)
     print(f"\nBoltzmann limit: maxwell kernel, d={d}, N={N}, tau={tau}, tau_c={tau_c}, r={r}, "

@@ -51,8 +51,8 @@ import numpy as np
 from _timing import median_time
 from scipy import stats
 
-import boxes
-from boxes import gillespie
+from granukin import boxes
+from granukin.boxes import gillespie
 
 K = 16  # independent trajectories per agreement test
 P_LEVEL = 0.001

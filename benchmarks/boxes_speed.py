@@ -31,8 +31,8 @@ import numpy as np
 from _timing import median_time
 from numba import njit
 
-import boxes
-from boxes import _direct, _rng, gillespie
+from granukin import boxes
+from granukin.boxes import _direct, _rng, gillespie
 
 
 @njit(cache=True)

@@ -21,10 +21,10 @@ import platform
 import numpy as np
 from _timing import median_time
 
-import scenes
-from meanfield import forces, particles
-from meanfield.fokker_planck import FokkerPlanck, Grid
-from meanfield.stationary import solve
+from granukin import scenes
+from granukin.meanfield import forces, particles
+from granukin.meanfield.fokker_planck import FokkerPlanck, Grid
+from granukin.meanfield.stationary import solve
 
 
 def force_cost(quick):

@@ -18,8 +18,8 @@ import numpy as np
 from _timing import median_time
 from numba import njit
 
-from langevin import Ring
-from langevin.reference import ring_steps
+from granukin.langevin import Ring
+from granukin.langevin.reference import ring_steps
 
 REGIMES = {"homogeneous": dict(tau=0.01, r=0.99), "clustered": dict(tau=100.0, r=0.7, tc=1e-5)}
 

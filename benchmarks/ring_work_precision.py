@@ -22,8 +22,8 @@ from pathlib import Path
 
 import numpy as np
 
-import scenes
-from langevin.plotting import save, subplots
+from granukin import scenes
+from granukin.langevin.plotting import save, subplots
 
 HERE = Path(__file__).parent
 SCHEMES = {"strang + exact OU (this toolkit)": ("strang", "exact"),

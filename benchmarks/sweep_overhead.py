@@ -22,9 +22,9 @@ import tempfile
 import time
 from pathlib import Path
 
-import scenes
-from scenes import scene as S
-from scenes import sweep as SW
+from granukin import scenes
+from granukin.scenes import scene as S
+from granukin.scenes import sweep as SW
 
 
 def sweep(n: int, duration: float) -> SW.Sweep:

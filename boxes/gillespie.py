@@ -12,8 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from langevin.rng import generator
-from langevin.stats import block_stderr
+from granukin.langevin.rng import generator
+from granukin.langevin.stats import block_stderr
 
 from ._bands import Bands, bands
 from ._fenwick_sampler import Fenwick
@@ -257,7 +257,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     Parameters
     ----------
     rates : RateModel, str or dict
-        The rate model (see :func:`boxes.rates.make`); ``beta`` for ``"power"``.
+        The rate model (see :func:`granukin.boxes.rates.make`); ``beta`` for ``"power"``.
     N, M : int
         Particles (>= 1) and boxes (>= 1).
     hops : int
@@ -271,7 +271,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     snapshots : bool
         Keep the occupancy histogram at every chunk end.
     rng : None, int, numpy SeedSequence or Generator
-        The random stream (:mod:`langevin.rng`: an int gives ``np.random.default_rng(int)``,
+        The random stream (:mod:`granukin.langevin.rng`: an int gives ``np.random.default_rng(int)``,
         as a scene's ``seed`` does).
     progress : scenes.progress.Progress, optional
         Updated after every chunk, burn-in included; when ``progress.stop`` is set the run

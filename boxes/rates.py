@@ -20,8 +20,8 @@ from typing import Callable
 import numpy as np
 import sympy as sp
 
-from langevin.expression import ExpressionError, parse
-from langevin.params import ParameterError
+from granukin.langevin.expression import ExpressionError, parse
+from granukin.langevin.params import ParameterError
 
 m_, P0_, mu_, N_, M_ = sp.symbols("m P0 mu N M", real=True)
 SYMBOLS = {"m": m_, "P0": P0_, "mu": mu_, "N": N_, "M": M_}
@@ -32,11 +32,11 @@ class RateError(ParameterError):
 
 
 class RateExpressionError(RateError, ExpressionError):
-    """A rate's text is not an allowed expression (see :mod:`langevin.expression`)."""
+    """A rate's text is not an allowed expression (see :mod:`granukin.langevin.expression`)."""
 
 
 def _parse(text: str, name: str, allow_mu: bool) -> sp.Expr:
-    """The rate ``text`` read by :func:`langevin.expression.parse` (never evaluated)."""
+    """The rate ``text`` read by :func:`granukin.langevin.expression.parse` (never evaluated)."""
     allowed = {k: v for k, v in SYMBOLS.items() if allow_mu or k != "mu"}
     try:
         return parse(text, allowed, name)
@@ -93,7 +93,7 @@ class RateModel:
     mu_beta : float, optional
         The rates use the normaliser ``mu = (M sum_m P_m m^mu_beta)^-1`` (generalised model).
     beta : float
-        The exponent of the expected law ``e^{-alpha m} / m^beta`` (used by :func:`boxes.fit`
+        The exponent of the expected law ``e^{-alpha m} / m^beta`` (used by :func:`granukin.boxes.fit`
         and the ``alpha`` observable): 0 unbiased, 1 biased, ``beta`` for the power model.
     """
 

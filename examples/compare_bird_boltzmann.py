@@ -1,17 +1,17 @@
 """The 2D Bird process in its Boltzmann limit against the exact Boltzmann law and the
 mean-field law of the matching force (paper sections III and V).
 
-What is compared. The ``maxwell`` kernel of :class:`langevin.bird.Bird` with every particle
+What is compared. The ``maxwell`` kernel of :class:`granukin.langevin.bird.Bird` with every particle
 a candidate partner (l >= L sqrt(2)/2: no space, molecular chaos as N -> infinity) is the
 spatially homogeneous Boltzmann equation of the driven inelastic Maxwell gas (paper eq.
 boltzmann). Its velocity-component histogram is set against
 
-1. :func:`langevin.boltzmann.stationary_pdf`, the exact stationary law of that equation
+1. :func:`granukin.langevin.boltzmann.stationary_pdf`, the exact stationary law of that equation
    (agreement expected within the statistics: chi-square at p > 1e-3; the dt bias,
    -0.27 dt in T, and the 1/N bias are far below the resolution, see
    tests/test_boltzmann.py::test_bird_velocity_histogram_matches_the_reference_pdf, whose
    setup this is);
-2. the stationary law of the mean-field model of section V (:func:`meanfield.solve`) with
+2. the stationary law of the mean-field model of section V (:func:`granukin.meanfield.solve`) with
    the force g that matches the kernel's energy loss.
 
 The matching force (derivation). A particle collides at rate nu = 2/tau_c (it starts
@@ -66,10 +66,10 @@ from pathlib import Path
 import numpy as np
 from scipy import stats
 
-import meanfield as mf
-from langevin import Bird, stationary_pdf
-from langevin.plotting import save, subplots
-from langevin.stats import scalar
+import granukin.meanfield as mf
+from granukin.langevin import Bird, stationary_pdf
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.stats import scalar
 
 D, TAU, TAU_C, R, T_F = 2, 1.0, 0.5, 0.5, 1.0
 SIZES = {"quick": dict(N=1000, samples=100), "full": dict(N=4000, samples=400)}

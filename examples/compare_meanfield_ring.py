@@ -3,19 +3,19 @@ temperature against the driven ring's T_g(tau) (paper section V against section 
 
 What is compared, at r = 0.7 and a few bath times tau (0.1, 1, 10, 100; T_F = 1):
 
-1. the driven ring of section II (:class:`langevin.ring.Ring`, N = 200 rods, density 1,
+1. the driven ring of section II (:class:`granukin.langevin.ring.Ring`, N = 200 rods, density 1,
    TC model tc = 1e-5), which gives T_g, the collision rate chi (collisions per rod per unit
    time, a collision counting for both partners) and the dissipated power W;
 2. the mean-field model of section V, eq. (angelo1), with the linear force g = -gamma u
    whose gamma is fixed by the ring's measured chi (derivation below): its particles
-   (:class:`meanfield.Stepper`, :func:`meanfield.simulate`, N = 2000 quick) and its
-   stationary law (:func:`meanfield.solve`, the self-consistent solution of the stationary
+   (:class:`granukin.meanfield.Stepper`, :func:`granukin.meanfield.simulate`, N = 2000 quick) and its
+   stationary law (:func:`granukin.meanfield.solve`, the self-consistent solution of the stationary
    Fokker-Planck equation, angelo5).
 
 The matching force (derivation). Section V's eq. (gdichi) ties g to the collision rate:
 g(u) = -(2 chi_ij q/N) u (with the sign that dissipates, DESIGN.md "signs around eq.
 (gdichi)"; q = 1 - r, chi_ij the rate of collisions of the pair). Its N-dependence is that
-of a pair rate: in the convention of :mod:`meanfield`, force (1/N) sum_j g(v_i - v_j), a
+of a pair rate: in the convention of :mod:`granukin.meanfield`, force (1/N) sum_j g(v_i - v_j), a
 linear g = -gamma u acts on v_i as -gamma (v_i - <v>), so gamma is a rate per particle, and
 the paper fixes its value only dimensionally. We fix it by the energy balance, which is
 what sets T_g. A 1D collision maps the relative velocity u to -r u and dissipates
@@ -40,7 +40,7 @@ be circular: with W = (T_F - T)/tau it returns the ring's own T_g whatever the p
 What agreement is expected.
 * Particles against the stationary law: exact up to the scheme's biases. For linear g the
   particles' stationary variance at step h and size N is known in closed form
-  (:func:`meanfield.linear_stationary_variance`), so the particles must agree with it within
+  (:func:`granukin.meanfield.linear_stationary_variance`), so the particles must agree with it within
   a few block standard errors, and the law from ``solve`` is T_F/(1 + gamma tau) to the
   solver's tolerance; their difference is the O(1/N) and O(h^2) bias, printed.
 * Mean field against the ring: not expected to agree except where the ring is homogeneous.
@@ -77,12 +77,12 @@ from pathlib import Path
 
 import numpy as np
 
-import meanfield as mf
-from langevin import Ring
-from langevin import observables as O
-from langevin.driver import simulate
-from langevin.plotting import save, subplots
-from langevin.stats import scalar
+import granukin.meanfield as mf
+from granukin.langevin import Ring
+from granukin.langevin import observables as O
+from granukin.langevin.driver import simulate
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.stats import scalar
 
 R, T_F, N_RING, TC = 0.7, 1.0, 200, 1e-5
 TAUS = (0.1, 1.0, 10.0, 100.0)

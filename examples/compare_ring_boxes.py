@@ -3,17 +3,17 @@
 
 What is compared. The driven ring of section II at the point of Fig. 9 (clustered regime:
 N = 300 rods on a ring of length L = 300, density 1, tau = 100, r = 0.7, T_F = 1; the ring
-cut into M = 100 boxes, lambda = N/M = 3) is run with :class:`langevin.ring.Ring` (dt =
+cut into M = 100 boxes, lambda = N/M = 3) is run with :class:`granukin.langevin.ring.Ring` (dt =
 0.01, the TC model tc = 1e-5 against inelastic collapse) and its f_M(m), the fraction of
-boxes holding m rods, measured with :class:`langevin.spatial.DensityPdf` (block standard
+boxes holding m rods, measured with :class:`granukin.langevin.spatial.DensityPdf` (block standard
 errors over 16 blocks of samples). It is set against
 
 1. the biased model's law, eq. (expo2), at the same N and M, no free parameter:
-   :func:`boxes.stationary` (mean field, M -> infinity: P_m = A e^{-alpha m}/m,
+   :func:`granukin.boxes.stationary` (mean field, M -> infinity: P_m = A e^{-alpha m}/m,
    alpha = 0.1303 at lambda = 3) and the finite chain at N = 300, M = 100 simulated exactly
-   by :func:`boxes.simulate` (Gillespie, per hop: the paper's one particle per time step);
+   by :func:`granukin.boxes.simulate` (Gillespie, per hop: the paper's one particle per time step);
 2. a weighted fit of the ring's f_M by that law's form A e^{-alpha m}/m
-   (:func:`boxes.fit`), over Fig. 9's window 3 <= m <= 20 (where the paper reads
+   (:func:`granukin.boxes.fit`), over Fig. 9's window 3 <= m <= 20 (where the paper reads
    c = 0.14) and over all m >= 1, with the fit's chi-square per degree of freedom computed
    with the measured standard errors.
 
@@ -28,7 +28,7 @@ small m, so chi2/dof >> 1; the parameter-free law follows the ring within ~15 % 
 single rods, and a heavier tail (x2 at m ~ 50): not within the errors. The finite-M chain
 differs from the mean-field law by O(1/M) (visible only in the far tail).
 
-Not used: :func:`boxes.finite_law` (the exact finite chain) enumerates the partitions of
+Not used: :func:`granukin.boxes.finite_law` (the exact finite chain) enumerates the partitions of
 N = 300 into at most M = 100 parts, 9.2e15 states; the finite chain is simulated instead.
 
 Measured (seeds 950, 951): --quick alpha(3..20) = 0.1426 +- 0.0022 (fit-range systematic
@@ -55,11 +55,11 @@ from pathlib import Path
 
 import numpy as np
 
-import boxes
-from langevin import Ring
-from langevin.driver import simulate
-from langevin.plotting import save, subplots
-from langevin.spatial import DensityPdf
+from granukin import boxes
+from granukin.langevin import Ring
+from granukin.langevin.driver import simulate
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.spatial import DensityPdf
 
 N, M, TAU, R, DT, TC = 300, 100, 100.0, 0.7, 0.01, 1e-5
 SIZES = {"quick": dict(burn_in=300.0, duration=2000.0, hops=10**7),

@@ -3,7 +3,7 @@
 State: unwrapped positions ``x`` (N, d) on the torus [0, L)^d and velocities ``v`` (N, d).
 One step of length dt:
 
-1. thermostat map v -> a v + s xi (:func:`langevin.thermostats.apply`);
+1. thermostat map v -> a v + s xi (:func:`granukin.langevin.thermostats.apply`);
 2. free flight x <- x + v dt;
 3. collisions, by kernel:
 
@@ -12,16 +12,16 @@ One step of length dt:
      with minimum-image distance |x_i - x_j| < l (found through a cell list, sorted by
      index); none, no collision. PAPER picks j with probability |v_i - v_j| / sum_k |v_i - v_k|
      by rejection against the largest candidate weight, then applies
-     :func:`langevin.collisions.collide_paper`; MAXWELL picks j uniformly and applies
-     :func:`langevin.collisions.collide_along` with s uniform on the sphere.
+     :func:`granukin.langevin.collisions.collide_paper`; MAXWELL picks j uniformly and applies
+     :func:`granukin.langevin.collisions.collide_along` with s uniform on the sphere.
    * HARD_SPHERE: no-time-counter DSMC in the cells of side L/nc: a cell holding m >= 2
      particles draws Poisson(m (m-1)/2 * rate * G) candidate pairs, G = 2 sqrt(E_cell) a
      bound on every |g| in the cell (E_cell = sum |v|^2/2 never grows in a collision), and
      accepts each with probability |g|/G, so each pair collides at rate
      ``rate`` |g| = sigma_T |g| / V_cell; contact direction from
-     :func:`langevin.collisions.impact_direction`.
+     :func:`granukin.langevin.collisions.impact_direction`.
 
-The random numbers are drawn in exactly this order, so :func:`langevin.bird.step_reference`
+The random numbers are drawn in exactly this order, so :func:`granukin.langevin.bird.step_reference`
 (plain numpy) reproduces the kernel draw for draw.
 """
 from __future__ import annotations

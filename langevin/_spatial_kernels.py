@@ -1,7 +1,7 @@
 """Numba kernels of the spatial observables (cell lists on the d-torus, d = 2, 3).
 
 Positions are (N, d) arrays, unwrapped or not; distances are minimum-image. The cell list
-is :func:`langevin._bird_kernels.build_cells` with cells of side L/nc >= the largest radius
+is :func:`granukin.langevin._bird_kernels.build_cells` with cells of side L/nc >= the largest radius
 asked for, so every pair within it lies in neighbouring cells (nc >= 3), or nc = 1 when
 fewer than 3 cells fit (then every pair is looked at: R_max > L/3).
 """

@@ -1,10 +1,10 @@
 """The Bird/DSMC process of paper section III on the d-torus, d = 1, 2, 3.
 
 N unit-mass particles on [0, L)^d (periodic). Each step dt: the thermostat map of
-:mod:`langevin.thermostats` over dt (the exact Ornstein-Uhlenbeck transition of eq. lang1
+:mod:`granukin.langevin.thermostats` over dt (the exact Ornstein-Uhlenbeck transition of eq. lang1
 for ``langevin``), free flight x <- x + v dt (eq. lang2 with the new velocity), then the
 collisions of the chosen kernel (details and the order of the random draws in
-:mod:`langevin._bird_kernels`):
+:mod:`granukin.langevin._bird_kernels`):
 
 ``paper``
     each particle, with probability p = dt/tau_c, collides with a partner within
@@ -123,7 +123,7 @@ def maxwell_limit(tau: float, tau_c: float, r: float, T_F: float = 1.0) -> tuple
     (averages over s and isotropic v1, v2; tests/test_bird_limit.py derives them with sympy);
     the bath gives dM2/dt = 2 (d T_F - M2)/tau and dM4/dt = -4 M4/tau + 4 (d+2)(T_F/tau) M2.
     At r = 1 the Maxwellian (a2 = 0, T* = T_F) is the fixed point. The whole law, in any d:
-    :func:`langevin.boltzmann.stationary_pdf`.
+    :func:`granukin.langevin.boltzmann.stationary_pdf`.
     """
     d, a, nu = 2, 0.5 * (1.0 + r), 2.0 / tau_c
     c1 = 3 * a ** 4 / 4 - 3 * a ** 3 / 2 + 5 * a ** 2 / 2 - 2 * a

@@ -1,6 +1,6 @@
 """Exact stationary velocity law of the driven inelastic Maxwell gas: the spatially
 homogeneous Boltzmann equation (paper eq. boltzmann, section III) for the ``maxwell``
-kernel of :mod:`langevin.bird`, with the Langevin bath dv = -v/tau dt + sqrt(2 T_F/tau) dW.
+kernel of :mod:`granukin.langevin.bird`, with the Langevin bath dv = -v/tau dt + sqrt(2 T_F/tau) dW.
 
 The kernel. A particle collides at total rate nu = 2/tau_c (it starts collisions at rate
 1/tau_c and is picked as a partner at rate 1/tau_c), independently of the relative

@@ -1,6 +1,6 @@
 """The run loop shared by the particle models: burn-in, then production chunks observed.
 
-A failure inside the loop (e.g. :class:`langevin.base.InelasticCollapse`) keeps what was
+A failure inside the loop (e.g. :class:`granukin.langevin.base.InelasticCollapse`) keeps what was
 measured: the exception is re-raised with ``err.partial`` holding the observables of the
 production time completed. ``progress.stop`` (a first Ctrl-C) ends the run at the next
 chunk with the observables so far.
@@ -32,7 +32,7 @@ def simulate(sim, observers, *, burn_in: float, duration: float, sample_every: f
     """Run ``sim`` for ``burn_in`` then ``duration`` (model time), calling every observer
     after each production chunk of ``sample_every``; return ``results()``.
 
-    ``observers`` is an iterable of :class:`langevin.observables.Observer`; ``progress``
+    ``observers`` is an iterable of :class:`granukin.langevin.observables.Observer`; ``progress``
     (optional, default :class:`Silent`) has ``total``, ``update(done)`` and ``stop``.
     """
     progress = Silent() if progress is None else progress

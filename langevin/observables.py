@@ -1,8 +1,8 @@
 """Streaming observers of the particle models (DESIGN.md, 'Definitions').
 
 An observer is called after every production chunk with the model and the chunk's running
-sums (:class:`langevin.base.Chunk`) and turns what it saw into a result: a scalar
-``{"value", "stderr"}`` (block-averaged, :mod:`langevin.stats`) or a curve (named arrays
+sums (:class:`granukin.langevin.base.Chunk`) and turns what it saw into a result: a scalar
+``{"value", "stderr"}`` (block-averaged, :mod:`granukin.langevin.stats`) or a curve (named arrays
 with a ``"plot"`` entry). Each observer records only what it needs.
 """
 from __future__ import annotations

@@ -148,7 +148,7 @@ def positive(kind=float, default=REQUIRED, doc="") -> Param:
 
 
 _RNG_DOC = ("rng : None, int, numpy.random.SeedSequence or Generator, optional\n"
-            "    The random streams (:mod:`langevin.rng`); None draws fresh entropy.")
+            "    The random streams (:mod:`granukin.langevin.rng`); None draws fresh entropy.")
 
 
 def declared(params: dict[str, Param], **more: str):

@@ -9,7 +9,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from langevin.thermostats import coefficients
+from granukin.langevin.thermostats import coefficients
 
 
 def ring_stream(x, v, L, h, r):

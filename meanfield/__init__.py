@@ -1,10 +1,10 @@
 """The mean-field model of driven granular gases (paper section V).
 
 N velocities dv_i = -v_i/tau dt + (1/N) sum_j g(v_i - v_j) dt + sqrt(2 T_F/tau) dW_i with an
-antisymmetric, dissipative collision force g (:mod:`meanfield.forces`), solved three ways:
-as particles (:mod:`meanfield.particles`), by its nonlinear Fokker-Planck equation in time
-(:mod:`meanfield.fokker_planck`) and by its self-consistent stationary law
-(:mod:`meanfield.stationary`). See README.md in this folder.
+antisymmetric, dissipative collision force g (:mod:`granukin.meanfield.forces`), solved three ways:
+as particles (:mod:`granukin.meanfield.particles`), by its nonlinear Fokker-Planck equation in time
+(:mod:`granukin.meanfield.fokker_planck`) and by its self-consistent stationary law
+(:mod:`granukin.meanfield.stationary`). See README.md in this folder.
 """
 from .fokker_planck import FokkerPlanck, Grid, effective_force
 from .forces import Force, Pieces, from_expression, from_function, linear, make, two_regime

@@ -1,7 +1,7 @@
 """Numba kernels of the mean-field model: plain arrays in, outputs written in place.
 
-The validated, documented API is in :mod:`meanfield.particles` and
-:mod:`meanfield.fokker_planck`; these functions assume valid input.
+The validated, documented API is in :mod:`granukin.meanfield.particles` and
+:mod:`granukin.meanfield.fokker_planck`; these functions assume valid input.
 """
 from __future__ import annotations
 
@@ -224,7 +224,7 @@ def sorted_exponentials(v, order, u_c, s_nodes, c_nodes, out):
     """out_i += (1/N) sum_k c_k (sum_{w_j <= w_i - u_c} e^{-s_k (w_i - w_j)}
     - sum_{w_j >= w_i + u_c} e^{-s_k (w_j - w_i)}), w the sorted v.
 
-    The exponential part of a power law |u|^p split by :func:`meanfield.particles.power_split`.
+    The exponential part of a power law |u|^p split by :func:`granukin.meanfield.particles.power_split`.
     Per node one forward and one backward pass with the running sums
     E_m = sum_{j <= m} e^{-s (w_m - w_j)} = 1 + e^{-s (w_m - w_{m-1})} E_{m-1} (all exponents
     <= 0: no overflow), and the far-partner boundary moving monotonically: O(N) per node.

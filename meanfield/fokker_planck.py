@@ -8,7 +8,7 @@ solved on M cells of width Delta covering [-v_max, v_max] by a finite-volume sch
 * fluxes at the cell faces by Chang-Cooper / Scharfetter-Gummel exponential fitting
   (exact for a drift constant across a face); where J = 0 it gives
   P_{i+1} / P_i = exp(Delta A_{i+1/2} / D), A = G - v / tau, D = T_F / tau: the discrete
-  form of the stationary law (angelo5), shared with :mod:`meanfield.stationary`;
+  form of the stationary law (angelo5), shared with :mod:`granukin.meanfield.stationary`;
 * G at the faces from the cell values, G_{i+1/2} = Delta sum_j P_j g(v_{i+1/2} - v_j), by
   FFT (midpoint rule: error O(Delta^2) for smooth P, g);
 * backward Euler in time with G taken at the start of the step (one tridiagonal solve

@@ -21,7 +21,7 @@ Where g is -sign(u) times a polynomial in |u| on [0, u_c) and on [u_c, inf) with
 powers (linear, two-regime with beta' = 0 or 1, and any expression that is a polynomial of
 degree <= 4 for u > 0, such as -u**3, -u*Abs(u), -sign(u)), plus for the two-regime force
 a power |u|^beta' beyond u_c, :attr:`Force.pieces` holds the coefficients, which lets
-:mod:`meanfield.particles` sum the mean-field force exactly by sorting and prefix sums.
+:mod:`granukin.meanfield.particles` sum the mean-field force exactly by sorting and prefix sums.
 """
 from __future__ import annotations
 
@@ -33,7 +33,7 @@ import numpy as np
 import scipy.fft
 import sympy
 
-from langevin.expression import parse
+from granukin.langevin.expression import parse
 
 #: the points at which a force is checked: 0, +-10^-6 ... +-10^4, dense near 0 and 1
 _CHECK_U = np.concatenate([[0.0], np.logspace(-6, 4, 401), np.linspace(0.0, 3.0, 301)[1:]])

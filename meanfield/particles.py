@@ -26,7 +26,7 @@ The mean-field force F_i = (1/N) sum_j g(v_i - v_j) never costs O(N^2):
                law). Momentum (sum F_i) is conserved to round-off.
 
 Time stepping (Strang splitting, A = exact Ornstein-Uhlenbeck flow of the bath over h/2 by
-:func:`langevin.thermostats.apply`, B = the force flow over h)::
+:func:`granukin.langevin.thermostats.apply`, B = the force flow over h)::
 
     A(h/2) B(h) A(h/2)
 
@@ -43,8 +43,8 @@ from typing import Callable
 
 import numpy as np
 
-from langevin import thermostats
-from langevin.rng import generator
+from granukin.langevin import thermostats
+from granukin.langevin.rng import generator
 
 from . import _kernels
 from .forces import Force
@@ -193,7 +193,7 @@ class Stepper:
 
     def advance(self, v: np.ndarray, n_steps: int, rng=None) -> None:
         """``n_steps`` steps in place, the inner half steps merged (one normal per step);
-        ``rng`` as in :mod:`langevin.rng` (pass a Generator to continue one stream)."""
+        ``rng`` as in :mod:`granukin.langevin.rng` (pass a Generator to continue one stream)."""
         if n_steps <= 0:
             return
         rng = generator(rng)
@@ -250,7 +250,7 @@ def simulate(v: np.ndarray, stepper: Stepper, rng=None, *, burn_in_steps: int,
              progress=None) -> int:
     """Burn in, then call ``on_sample(v)`` every ``every`` steps ``n_samples`` times.
 
-    ``rng`` is None, an int, a SeedSequence or a Generator (:mod:`langevin.rng`). Polls
+    ``rng`` is None, an int, a SeedSequence or a Generator (:mod:`granukin.langevin.rng`). Polls
     ``progress.stop`` between chunks; returns the number of samples taken.
     """
     rng = generator(rng)

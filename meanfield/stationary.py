@@ -3,7 +3,7 @@
     P(v) = exp(-(tau / T_F) (v^2 / (2 tau) + U(v))) / Z,   U' = -G,
     G(v) = integral P(v') g(v - v') dv'
 
-is a fixed point P = T[P]. We solve its discrete form on a :class:`~meanfield.fokker_planck.Grid`,
+is a fixed point P = T[P]. We solve its discrete form on a :class:`~granukin.meanfield.fokker_planck.Grid`,
 U_{i+1} - U_i = -Delta G_{i+1/2} with G at the faces by the same FFT quadrature as the
 Fokker-Planck solver, so the solution is exactly the zero-flux state of that scheme and the
 two agree to the fixed-point tolerance (not only to the discretisation error). The iteration

@@ -3,7 +3,7 @@
 Each check module (``fig*.py`` or ``sec*.py`` here) defines ``TITLE`` and
 ``run(size, out) -> Check``: ``size`` is ``"quick"`` (seconds; run by the tests) or
 ``"full"`` (the paper's sizes, minutes to hours), ``out`` the folder for its PNG.
-``python -m paper_checks [--full] [NAME ...] [-o DIR]`` runs them and prints, for every
+``python -m granukin.paper_checks [--full] [NAME ...] [-o DIR]`` runs them and prints, for every
 quantity, what was measured beside the paper's number.
 """
 from __future__ import annotations
@@ -77,5 +77,5 @@ def run(name: str, size: str = "quick", out: str | Path = "paper_checks_out") ->
         raise ValueError(f"size = {size!r}: must be 'quick' or 'full'")
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
-    module = importlib.import_module(f"paper_checks.{name}")
+    module = importlib.import_module(f"granukin.paper_checks.{name}")
     return module.run(size, out)

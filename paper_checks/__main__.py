@@ -1,4 +1,4 @@
-"""python -m paper_checks [--full] [NAME ...] [-o DIR]: run the paper checks."""
+"""python -m granukin.paper_checks [--full] [NAME ...] [-o DIR]: run the paper checks."""
 import argparse
 import json
 import sys
@@ -8,7 +8,7 @@ from . import names, run
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m paper_checks", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m granukin.paper_checks", description=__doc__)
     parser.add_argument("checks", nargs="*", help=f"checks to run (default all): {', '.join(names())}")
     parser.add_argument("--full", action="store_true", help="the paper's sizes (slow)")
     parser.add_argument("-o", "--out", default="paper_checks_out", help="folder for PNGs and summary.json")

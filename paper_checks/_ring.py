@@ -6,8 +6,8 @@ from functools import lru_cache
 
 import numpy as np
 
-import scenes
-from langevin.stats import mean_stderr
+from granukin import scenes
+from granukin.langevin.stats import mean_stderr
 
 from ._sweep import run_grid
 
@@ -39,7 +39,7 @@ def ring(*args, **kwargs):
 @lru_cache(maxsize=None)
 def grid(size: str, out: str):
     """T_g, W, injected power, d2 and H_M/H_M* on the (tau, r) grid of Figs. 2, 3, 6, 7,
-    run as a sweep (:mod:`paper_checks._sweep`) in ``out/sweeps/ring_grid_SIZE``."""
+    run as a sweep (:mod:`granukin.paper_checks._sweep`) in ``out/sweeps/ring_grid_SIZE``."""
     s = SIZES[size]
     scene = ring_scene(s["N"], TAUS[0], 1.0, DT[TAUS[0]], s["burn_in"], s["duration"],
                        {"T_g": True, "W": True, "injected_power": True,

@@ -6,7 +6,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from scenes import sweep as SW
+from granukin.scenes import sweep as SW
 
 
 def run_grid(name: str, size: str, out, scene: dict, axes: dict):

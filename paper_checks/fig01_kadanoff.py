@@ -9,8 +9,8 @@ from __future__ import annotations
 
 import numpy as np
 
-import scenes
-from langevin.plotting import save, subplots
+from granukin import scenes
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import weighted_slope

@@ -9,7 +9,7 @@ import math
 
 import numpy as np
 
-from langevin.plotting import save, subplots
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import DT, grid

@@ -11,8 +11,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from langevin.plotting import save, subplots
-from langevin.stats import mean_stderr
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.stats import mean_stderr
 
 from . import Check, Row
 from ._ring import ring

@@ -14,8 +14,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from langevin.plotting import save, subplots
-from langevin.spatial import fit_d2
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.spatial import fit_d2
 
 from . import Check, Row
 from ._ring import CORRELATION, d2_with_systematic, ring, tolerance

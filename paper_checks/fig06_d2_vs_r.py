@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from langevin.plotting import save, subplots
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import SIZES, TAUS, grid, tolerance

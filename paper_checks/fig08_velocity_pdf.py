@@ -11,9 +11,9 @@ import math
 
 import numpy as np
 
-from langevin import Ring
-from langevin.plotting import save, subplots
-from langevin.stats import block_means, mean_stderr
+from granukin.langevin import Ring
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.stats import block_means, mean_stderr
 
 from . import Check, Row
 

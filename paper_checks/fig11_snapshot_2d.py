@@ -2,8 +2,8 @@
 tau = 100, r = 0.01)."""
 from __future__ import annotations
 
-import scenes
-from langevin.plotting import plot_snapshot
+from granukin import scenes
+from granukin.langevin.plotting import plot_snapshot
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene

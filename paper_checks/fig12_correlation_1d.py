@@ -2,8 +2,8 @@
 homogeneous (tau = 0.01, r = 0.99: d2 = 1); N = 2000, tau_c = 0.5, l = 0.4."""
 from __future__ import annotations
 
-import scenes
-from langevin.plotting import save, subplots
+from granukin import scenes
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from langevin.plotting import save, subplots
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._sweep import run_axis

@@ -7,8 +7,8 @@ import math
 
 import numpy as np
 
-import scenes
-from langevin.plotting import save, subplots
+from granukin import scenes
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from .fig12_correlation_1d import bird_scene

@@ -14,7 +14,7 @@ and sum_m m(m-1) f_M(m) = (1/M) E sum_{i != j} (1 - |x_i - x_j|/w)^+ = (N(N-1)/M
 Cbar(w) = (1/w) int_0^w C(s) ds, C the fraction of ordered pairs i != j closer than s
 (homogeneous: C = 2s/L and the sum is N(N-1)/M^2, the binomial value).
 
-Finding (measured 2026-12-14 on runs of :class:`langevin.bird.Bird`, seeds 1-4): our
+Finding (measured 2026-12-14 on runs of :class:`granukin.langevin.bird.Bird`, seeds 1-4): our
 clustered f_M is close to exp(-1.9 m) (beta = 0.14 +- 0.03, alpha = 1.88 +- 0.02 over 5e4
 time units), not the paper's fit. The state is stationary from t ~ 500 (collision rate
 1.857/particle, P(m >= 5) and <m(m-1)> flat to 5e4), the same for dt = 0.01 to 0.5, and the
@@ -35,12 +35,12 @@ from functools import lru_cache
 import numpy as np
 from scipy.stats import chi2
 
-from langevin import spatial as S
-from langevin.bird import Bird
-from langevin.driver import chunk_steps, simulate
-from langevin.observables import granular_temperature
-from langevin.plotting import save, subplots
-from scenes.progress import silent
+from granukin.langevin import spatial as S
+from granukin.langevin.bird import Bird
+from granukin.langevin.driver import chunk_steps, simulate
+from granukin.langevin.observables import granular_temperature
+from granukin.langevin.plotting import save, subplots
+from granukin.scenes.progress import silent
 
 from . import Check, Row
 

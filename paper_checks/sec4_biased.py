@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-import boxes
-from boxes import symbolic
-from langevin.plotting import save, subplots
+from granukin import boxes
+from granukin.boxes import symbolic
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 

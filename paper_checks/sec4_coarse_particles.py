@@ -5,9 +5,8 @@ from __future__ import annotations
 
 import numpy as np
 
-import boxes
-import scenes
-from langevin.plotting import save, subplots
+from granukin import boxes, scenes
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 

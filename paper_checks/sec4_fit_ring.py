@@ -4,8 +4,8 @@ ring (tau = 100, r = 0.7, Fig. 9) fitted by the biased and power models (boxes.f
 beside the biased model's own law at lambda = 3."""
 from __future__ import annotations
 
-import boxes
-from langevin.plotting import save, subplots
+from granukin import boxes
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs, tolerance

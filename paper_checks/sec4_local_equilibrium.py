@@ -10,8 +10,8 @@ from __future__ import annotations
 import numpy as np
 from scipy.special import ndtr
 
-from boxes import local_equilibrium as le
-from langevin.plotting import save, subplots
+from granukin.boxes import local_equilibrium as le
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from ._ring import box_runs

@@ -4,8 +4,8 @@ m^-0.5 e^-0.097 m at N=10000, M=3200 in 2D) against the model at the same N, M, 
 All three methods on one figure per case."""
 from __future__ import annotations
 
-from boxes import fit
-from langevin.plotting import save, subplots
+from granukin.boxes import fit
+from granukin.langevin.plotting import save, subplots
 
 from . import Check, Row
 from .sec4_biased import three_methods

@@ -21,11 +21,11 @@ import math
 
 import numpy as np
 
-import scenes
-from langevin.plotting import save, subplots
-from meanfield import forces
-from meanfield.fokker_planck import Grid
-from meanfield.stationary import solve, tail_fits
+from granukin import scenes
+from granukin.langevin.plotting import save, subplots
+from granukin.meanfield import forces
+from granukin.meanfield.fokker_planck import Grid
+from granukin.meanfield.stationary import solve, tail_fits
 
 from . import Check, Row
 

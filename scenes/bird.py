@@ -1,8 +1,8 @@
 """Scene adapter of the Bird/DSMC process (``model = "bird"``, paper section III)."""
 from __future__ import annotations
 
-from langevin.bird import PARAMS, Bird, resolved, validate
-from langevin.thermostats import check_bath
+from granukin.langevin.bird import PARAMS, Bird, resolved, validate
+from granukin.langevin.thermostats import check_bath
 
 from . import particles, spatial
 from .scene import Model

@@ -26,11 +26,11 @@ import math
 
 import numpy as np
 
-import boxes
-from boxes.rates import RateError
-from langevin.expression import ExpressionError
-from scenes.scene import Model
-from scenes.spec import Budget, Param, SceneError
+from granukin import boxes
+from granukin.boxes.rates import RateError
+from granukin.langevin.expression import ExpressionError
+from granukin.scenes.scene import Model
+from granukin.scenes.spec import Budget, Param, SceneError
 
 
 def _rates_check(value):

@@ -72,7 +72,7 @@ def _run(args) -> int:
 
 
 def _write(result, out, earlier):
-    """Write ``result`` in ``out`` (see :func:`scenes.scene.write`); None, said in one line,
+    """Write ``result`` in ``out`` (see :func:`granukin.scenes.scene.write`); None, said in one line,
     if the folder stopped taking files during the run (full disk, removed, permissions)."""
     try:
         return S.write(result, out, replaces=earlier)

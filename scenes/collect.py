@@ -37,7 +37,7 @@ class Table:
 
 
 def collect(out) -> Table:
-    """Read the sweep folder ``out`` (see :mod:`scenes.sweep`)."""
+    """Read the sweep folder ``out`` (see :mod:`granukin.scenes.sweep`)."""
     out = Path(out)
     record = out / "sweep.json"
     if not record.exists():

@@ -1,7 +1,7 @@
 """Scene adapter of the Du-Li-Kadanoff wall model (``model = "kadanoff"``, Fig. 1)."""
 from __future__ import annotations
 
-from langevin.kadanoff import PARAMS, Kadanoff
+from granukin.langevin.kadanoff import PARAMS, Kadanoff
 
 from . import particles
 from .scene import Model

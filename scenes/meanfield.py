@@ -18,12 +18,12 @@ import math
 
 import numpy as np
 
-from langevin.expression import ExpressionError
-from langevin.rng import generator
-from langevin.stats import block_means, mean_stderr, scalar
-from meanfield import fokker_planck as fp
-from meanfield import forces, particles, stationary
-from scenes.spec import Budget, Param, SceneError, refuse_beyond_duration
+from granukin.langevin.expression import ExpressionError
+from granukin.langevin.rng import generator
+from granukin.langevin.stats import block_means, mean_stderr, scalar
+from granukin.meanfield import fokker_planck as fp
+from granukin.meanfield import forces, particles, stationary
+from granukin.scenes.spec import Budget, Param, SceneError, refuse_beyond_duration
 
 from .scene import Model
 

@@ -10,7 +10,7 @@ A curve observable carries a ``"plot"`` entry::
      "logx": False, "logy": True, "xlabel": "v", "ylabel": "P(v)", "step": False}
 
 ``y`` columns may be 2-D (one row per curve, e.g. density snapshots); ``step`` draws
-histograms as steps. Figures come from :mod:`langevin.plotting`, which never sets or switches
+histograms as steps. Figures come from :mod:`granukin.langevin.plotting`, which never sets or switches
 the matplotlib backend.
 """
 from __future__ import annotations
@@ -22,7 +22,7 @@ from pathlib import Path
 
 import numpy as np
 
-from langevin.plotting import save, subplots
+from granukin.langevin.plotting import save, subplots
 
 from .spec import SceneError
 
@@ -65,7 +65,7 @@ def earlier_result(option: str, out, overwrite: bool) -> dict | None:
     """The result an ``-o`` folder of ``granular run`` already holds, or None if it holds none.
 
     A folder with a ``result.json`` is refused unless ``overwrite``; then the earlier result
-    is returned (``{}`` if its result.json cannot be read) for :func:`scenes.scene.write` to
+    is returned (``{}`` if its result.json cannot be read) for :func:`granukin.scenes.scene.write` to
     replace. A sweep folder (``sweep.json``) is always refused.
     """
     out = Path(out)
@@ -85,7 +85,7 @@ def earlier_result(option: str, out, overwrite: bool) -> dict | None:
 
 
 def result_files(result: dict) -> list[str]:
-    """Names of the files :func:`scenes.scene.write` writes for ``result``: result.json,
+    """Names of the files :func:`granukin.scenes.scene.write` writes for ``result``: result.json,
     arrays.npz (when there is a curve) and NAME.png for each curve with a plot."""
     curves = {name: obs for name, obs in result.get("observables", {}).items()
               if isinstance(obs, dict) and "value" not in obs}

@@ -2,8 +2,8 @@
 time-series observables, and the run that builds only the observers a scene asks for."""
 from __future__ import annotations
 
-from langevin import observables as O
-from langevin.driver import chunk_steps, simulate
+from granukin.langevin import observables as O
+from granukin.langevin.driver import chunk_steps, simulate
 
 from .spec import Budget, Param, SceneError, refuse_beyond_duration
 
@@ -49,7 +49,7 @@ def sample_every(time: dict, dt: float | None) -> float:
 
 
 def plan(unit: str, bytes_per_particle: float, steps_per_second: float | None, d=lambda p: 1):
-    """A ``plan(params, time, observe)`` for a particle model (see :class:`scenes.scene.Model`):
+    """A ``plan(params, time, observe)`` for a particle model (see :class:`granukin.scenes.scene.Model`):
     refuses a time step or a sampling interval longer than the run and a tracked subset larger
     than N; estimates memory from ``bytes_per_particle`` (state and kernels, measured with
     tracemalloc, rounded up) plus the recorded trajectories, and the run time from

@@ -12,7 +12,7 @@ from pathlib import Path
 
 import numpy as np
 
-from langevin.plotting import save, subplots
+from granukin.langevin.plotting import save, subplots
 
 from .collect import Table, collect
 from .output import check_folder

@@ -1,7 +1,7 @@
 """Scene adapter of the driven ring (``model = "ring"``, paper section II)."""
 from __future__ import annotations
 
-from langevin.ring import PARAMS, Ring, check
+from granukin.langevin.ring import PARAMS, Ring, check
 
 from . import particles, spatial
 from .scene import Model

@@ -28,11 +28,11 @@ from .spec import Budget, Param, SceneError, refuse_beyond_memory, scene_errors,
 
 # model name -> module defining ``MODEL`` (a :class:`Model`)
 REGISTRY = {
-    "ring": "scenes.ring",
-    "kadanoff": "scenes.kadanoff",
-    "boxes": "scenes.boxes",
-    "bird": "scenes.bird",
-    "meanfield": "scenes.meanfield",
+    "ring": "granukin.scenes.ring",
+    "kadanoff": "granukin.scenes.kadanoff",
+    "boxes": "granukin.scenes.boxes",
+    "bird": "granukin.scenes.bird",
+    "meanfield": "granukin.scenes.meanfield",
 }
 
 
@@ -42,7 +42,7 @@ class Model:
 
     ``run(scene, progress)`` returns ``{name: observable}`` for the observables the scene
     asks for: a scalar is ``{"value": x, "stderr": s}``; a curve is a dict of named 1-D
-    arrays, with an optional ``"plot"`` entry (see :func:`scenes.output.plot_curve`).
+    arrays, with an optional ``"plot"`` entry (see :func:`granukin.scenes.output.plot_curve`).
     It must poll ``progress.stop`` between chunks and return what it has when it is set.
     """
 
@@ -192,7 +192,7 @@ def load(source: dict[str, Any] | str | os.PathLike) -> Scene:
 def version() -> str:
     try:
         from importlib.metadata import version as _v
-        return _v("granular")
+        return _v("granukin")
     except Exception:  # not installed: running from a checkout
         return "0+unknown"
 
@@ -251,7 +251,7 @@ def write(result: dict[str, Any], out: str | os.PathLike, replaces: dict | None 
     return the path of the JSON file written.
 
     Each file is written to a temporary name and renamed, so a crash never leaves a torn file.
-    ``replaces`` is the earlier result ``out`` holds (see :func:`scenes.output.earlier_result`),
+    ``replaces`` is the earlier result ``out`` holds (see :func:`granukin.scenes.output.earlier_result`),
     or None. A failed result never replaces it: it is written alone as ``result.failed.json``
     and the earlier files stay as they were. Any other result replaces it, and the earlier
     files it does not write itself (PNGs of other curves, arrays.npz, a result.failed.json)

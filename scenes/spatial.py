@@ -1,11 +1,11 @@
-"""The spatial observables (:mod:`langevin.spatial`) in scenes, shared by the ring and the
+"""The spatial observables (:mod:`granukin.langevin.spatial`) in scenes, shared by the ring and the
 Bird process: their options (``SPATIAL_OBSERVABLES``, with ``tau_c_measured``),
 :func:`make_spatial_observers`, the backend's observers built from a scene's ``observe``
 table with the defaults these options document, and :func:`extra`, the observers to hand
-to :func:`scenes.particles.run`."""
+to :func:`granukin.scenes.particles.run`."""
 from __future__ import annotations
 
-from langevin.spatial import (
+from granukin.langevin.spatial import (
     A2Series,
     BoxTemperature,
     CorrelationIntegral,
@@ -109,7 +109,7 @@ def make_spatial_observers(observe: dict, sim, n_chunks: int) -> dict:
 
 
 def extra(per_collision: int):
-    """``extra(observe, sim, n_chunks)`` for :func:`scenes.particles.run`: the spatial
+    """``extra(observe, sim, n_chunks)`` for :func:`granukin.scenes.particles.run`: the spatial
     observers asked for, and ``tau_c_measured`` with a collision counted ``per_collision``
     times (2: for both partners, tau_c* = 1/chi, the ring's mean free time; 1: for the
     initiator only, the Bird process's analogue of the imposed tau_c, so tau_c* >= tau_c)."""

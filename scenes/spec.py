@@ -1,6 +1,6 @@
 """Scene validation errors, and what a scene will cost.
 
-Parameters are declared in the backend (:mod:`langevin.params`, re-exported here); the scene
+Parameters are declared in the backend (:mod:`granukin.langevin.params`, re-exported here); the scene
 loader checks every key, type and range against them before any work starts, and a failure
 is a :class:`SceneError` naming the key, the value given and what is allowed.
 """
@@ -10,7 +10,7 @@ import functools
 import os
 from dataclasses import dataclass
 
-from langevin.params import REQUIRED, Param, ParameterError, positive, validate_table
+from granukin.langevin.params import REQUIRED, Param, ParameterError, positive, validate_table
 
 __all__ = ["REQUIRED", "Budget", "Param", "ParameterError", "SceneError", "positive", "validate_table"]
 

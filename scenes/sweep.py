@@ -22,7 +22,7 @@ Point ``i`` runs the base scene with its axis values and the seed drawn from
 ``SeedSequence(seed, spawn_key=(i,))`` (the i-th child of ``SeedSequence(seed).spawn``),
 so re-running its scene alone gives the identical result. Every point is validated before
 any runs. Each finished point is written to ``DIR/points/<i>/`` by
-:func:`scenes.scene.write` into a temporary folder renamed into place, so a point is either
+:func:`granukin.scenes.scene.write` into a temporary folder renamed into place, so a point is either
 whole or absent; a rerun skips the points present and redoes the rest. A point that fails
 (e.g. an inelastic collapse) is written with its error and does not stop the others.
 """
@@ -111,7 +111,7 @@ class Sweep:
         return int(child.generate_state(1, np.uint64)[0] >> np.uint64(1))
 
     def scene(self, i: int) -> dict[str, Any]:
-        """The scene of point ``i`` (a dict for :func:`scenes.scene.load`)."""
+        """The scene of point ``i`` (a dict for :func:`granukin.scenes.scene.load`)."""
         scene = copy.deepcopy(self.base)
         for key, value in self.coords(i).items():
             if key == "replica":
@@ -127,7 +127,7 @@ class Sweep:
     def validate(self) -> float:
         """Load every point's scene (one replica of each); raise naming the axis and value.
         Returns the sweep's estimated one-core run time in seconds (0 where no model
-        estimates it; see :class:`scenes.spec.Budget`)."""
+        estimates it; see :class:`granukin.scenes.spec.Budget`)."""
         reps = next((len(a.values) for a in self.axes if a.name == "replica"), 1)
         seconds = 0.0
         for i in range(0, len(self), reps):   # replica is the last axis: its 0th of each
@@ -152,7 +152,7 @@ def _split(key: str) -> tuple[str, str]:
 @scene_errors
 def load(source: dict[str, Any] | str | os.PathLike) -> Sweep:
     """Read a sweep from a dict, TOML text or a TOML/JSON file (see
-    :func:`scenes.scene.read_table`), checking its form."""
+    :func:`granukin.scenes.scene.read_table`), checking its form."""
     source, base_dir = S.read_table("sweep", source)
     if not isinstance(source, dict):
         raise SceneError(f"sweep = {source!r}: must be a table")

@@ -4,7 +4,7 @@ every run draws the same examples."""
 import pytest
 from hypothesis import settings
 
-from scenes.progress import Progress
+from granukin.scenes.progress import Progress
 
 settings.register_profile("granular", deadline=None, derandomize=True, print_blob=True)
 settings.load_profile("granular")

@@ -16,11 +16,10 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-import boxes
-import meanfield
-from langevin.expression import ExpressionError
-from scenes import cli, scene, sweep
-from scenes.spec import SceneError
+from granukin import boxes, meanfield
+from granukin.langevin.expression import ExpressionError
+from granukin.scenes import cli, scene, sweep
+from granukin.scenes.spec import SceneError
 
 MARKER = "granular_marker_file"
 #: text that runs a command when handed to eval/sympify (each creates MARKER in the cwd)

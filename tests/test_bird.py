@@ -7,12 +7,12 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy import stats
 
-import scenes
-from langevin import _bird_kernels as K
-from langevin.bird import Bird, step_reference
-from langevin.collisions import collide_along, collide_paper, impact_direction, random_direction
-from langevin.spatial import tau_c_measured
-from langevin.stats import scalar
+from granukin import scenes
+from granukin.langevin import _bird_kernels as K
+from granukin.langevin.bird import Bird, step_reference
+from granukin.langevin.collisions import collide_along, collide_paper, impact_direction, random_direction
+from granukin.langevin.spatial import tau_c_measured
+from granukin.langevin.stats import scalar
 
 KERNELS = ("paper", "hard_sphere", "maxwell")
 
@@ -268,7 +268,7 @@ def test_hard_sphere_collision_frequency_is_boltzmann(d):
     sigma_T |g| / V_cell per pair in a cell gives chi = (N - 1)/L^d sigma_T <|g|>, with
     <|g|> = 2 sqrt(T) Gamma((d+1)/2)/Gamma(d/2) (g has variance 2T per component);
     N = 400, T = 1, sigma = 0.5, 200 chunks of 10 steps, seed 11, 4 se."""
-    from langevin.bird import sigma_total
+    from granukin.langevin.bird import sigma_total
 
     sim = make(kernel="hard_sphere", d=d, N=400, r=1.0, sigma=0.5, l=1.5)
     chi = [2 * c.collisions / (sim.N * c.time) for c in (sim.advance(10) for _ in range(200))]

@@ -5,7 +5,7 @@ import math
 import pytest
 import sympy as sp
 
-from langevin.bird import maxwell_limit
+from granukin.langevin.bird import maxwell_limit
 
 
 def _closure():

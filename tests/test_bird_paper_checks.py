@@ -1,7 +1,7 @@
 """The Bird paper checks (Figs. 11-25) at their quick size pass (about 60 s in all)."""
 import pytest
 
-import paper_checks
+from granukin import paper_checks
 
 BIRD_CHECKS = [n for n in paper_checks.names()
                if n[:5] in ("fig11", "fig12", "fig13", "fig14", "fig15", "fig16", "fig17", "fig18",

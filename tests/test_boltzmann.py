@@ -10,8 +10,8 @@ from hypothesis import strategies as st
 from numpy.polynomial import chebyshev as C
 from scipy import integrate, stats
 
-from langevin.bird import Bird, maxwell_limit
-from langevin.boltzmann import stationary_pdf, taylor_coefficients
+from granukin.langevin.bird import Bird, maxwell_limit
+from granukin.langevin.boltzmann import stationary_pdf, taylor_coefficients
 
 
 def gaussian(v, T):

@@ -3,9 +3,9 @@ import numpy as np
 import pytest
 from scipy.stats import nbinom
 
-import boxes
-from boxes import coarse
-from boxes import local_equilibrium as le
+from granukin import boxes
+from granukin.boxes import coarse
+from granukin.boxes import local_equilibrium as le
 
 
 def test_geometric_coarse_grains_to_negative_binomial_then_poisson():

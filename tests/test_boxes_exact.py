@@ -5,8 +5,8 @@ from hypothesis import given
 from hypothesis import strategies as st
 from scipy.special import comb
 
-import boxes
-from boxes import master
+from granukin import boxes
+from granukin.boxes import master
 
 
 def _balance(rates, N, M, beta=None):

@@ -7,8 +7,8 @@ from hypothesis import assume, given
 from hypothesis import strategies as st
 from numba import njit
 
-import boxes
-from boxes import _direct, _fenwick, _rng, _sums, gillespie
+from granukin import boxes
+from granukin.boxes import _direct, _fenwick, _rng, _sums, gillespie
 
 CONST_OUT_LINEAR_IN = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))", "W_out": "1/M"}
 # the normaliser mu raised to a non-integral power (libm's pow in the kernels) and to 3 (by

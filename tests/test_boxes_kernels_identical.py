@@ -12,7 +12,7 @@ import hashlib
 import numpy as np
 import pytest
 
-import boxes
+from granukin import boxes
 
 DECREASING = boxes.RateModel("m^-8", "Piecewise((1/M, Eq(m, 0)), (mu*(1 - P0)/Max(m, 1)**8, True))",
                              "1/Max(m, 1)**8", mu_beta=-8.0)

@@ -2,8 +2,8 @@
 import numpy as np
 import pytest
 
-import boxes
-from boxes import master
+from granukin import boxes
+from granukin.boxes import master
 
 CASES = [("unbiased", None), ("biased", None), ("power", 0.7),
          ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)**2*m/N + P0*(1 - P0)*m/N, True))", "W_out": "m/N"}, None)]

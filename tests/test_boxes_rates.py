@@ -5,8 +5,8 @@ import sympy as sp
 from hypothesis import given
 from hypothesis import strategies as st
 
-import boxes
-from boxes.rates import RateError, RateModel
+from granukin import boxes
+from granukin.boxes.rates import RateError, RateModel
 
 
 @pytest.mark.parametrize("name", ["unbiased", "biased", "power"])

@@ -3,8 +3,8 @@ reproducibility, and the section IV paper checks (quick size)."""
 import numpy as np
 import pytest
 
-import scenes
-from scenes.spec import SceneError
+from granukin import scenes
+from granukin.scenes.spec import SceneError
 
 TOML = """
 model = "boxes"
@@ -91,7 +91,7 @@ def test_bad_scenes_are_refused_before_work(change, words):
 
 
 def test_paper_checks_quick_pass(tmp_path):
-    import paper_checks
+    from granukin import paper_checks
     for name in ("sec4_unbiased", "sec4_biased", "sec4_coarse_poisson", "sec4_power", "sec4_local_equilibrium",
                  "sec4_coarse_particles", "sec4_fit_ring"):
         check = paper_checks.run(name, "quick", tmp_path)

@@ -1,5 +1,5 @@
 """Sympy derivations of section IV, substituted back into the master equation."""
-from boxes import coarse, symbolic
+from granukin.boxes import coarse, symbolic
 
 
 def test_unbiased_law():

@@ -22,10 +22,10 @@ from pathlib import Path
 
 import pytest
 
-import scenes
-from scenes import cli, output
-from scenes import scene as S
-from scenes import sweep as SW
+from granukin import scenes
+from granukin.scenes import cli, output
+from granukin.scenes import scene as S
+from granukin.scenes import sweep as SW
 
 RING = """
 model = "ring"
@@ -88,7 +88,7 @@ def work(earlier, tmp_path, monkeypatch):
 
 
 def _probe_fails(monkeypatch, code):
-    """Make the probe file of :func:`scenes.output.check_folder` fail with ``code``."""
+    """Make the probe file of :func:`granukin.scenes.output.check_folder` fail with ``code``."""
     real = os.open
 
     def fake(path, *args, **kwargs):
@@ -292,7 +292,7 @@ def test_plot_leaves_only_the_plots_of_this_sweep(work, capsys):
 
 @pytest.mark.parametrize("name", sorted(S.REGISTRY))
 def test_describe_says_what_each_observable_means(capsys, name):
-    from scenes.glossary import OBSERVABLES
+    from granukin.scenes.glossary import OBSERVABLES
     assert cli.main(["describe", name]) == 0
     listed = capsys.readouterr().out.split("[observe]\n")[1].splitlines()
     assert [line.split()[0] for line in listed] == list(S.model(name).observables)
@@ -327,7 +327,7 @@ def test_a_boxes_run_interrupted_early_ends_interrupted(after, kept, stop_after)
 
 
 def _start(argv, cwd):
-    return subprocess.Popen([sys.executable, "-m", "scenes.cli", *argv], cwd=cwd, text=True,
+    return subprocess.Popen([sys.executable, "-m", "granukin.scenes.cli", *argv], cwd=cwd, text=True,
                             stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 

@@ -13,7 +13,7 @@ import math
 import numpy as np
 from scipy import integrate
 
-from langevin import Ring
+from granukin.langevin import Ring
 
 
 def expected_loss_per_rod(r, rho, T0, delta):

@@ -23,12 +23,12 @@ def test_api_reference_builds_without_warnings(tmp_path):
     pages = {name: _text(out / f"{name}.html")
              for name in ("index", "genindex", "langevin", "boxes", "meanfield", "scenes")}
     # the packages' own names, then their modules' (one entry each in the index)
-    assert "langevin.Ring" in pages["langevin"] and "langevin.ring.Ring" in pages["langevin"]
-    assert "boxes.simulate" in pages["boxes"] and "boxes.gillespie.simulate" in pages["boxes"]
-    assert "meanfield.solve" in pages["meanfield"] and "scenes.run" in pages["scenes"]
+    assert "granukin.langevin.Ring" in pages["langevin"] and "granukin.langevin.ring.Ring" in pages["langevin"]
+    assert "granukin.boxes.simulate" in pages["boxes"] and "granukin.boxes.gillespie.simulate" in pages["boxes"]
+    assert "granukin.meanfield.solve" in pages["meanfield"] and "granukin.scenes.run" in pages["scenes"]
     index = pages["genindex"]
-    assert "Ring (class in langevin.ring)" in index
-    assert "simulate() (in module boxes.gillespie)" in index
+    assert "Ring (class in granukin.langevin.ring)" in index
+    assert "simulate() (in module granukin.boxes.gillespie)" in index
     # public names only: no private module or name starting with "_"
     entries = re.findall(r"^\s*(\S+?)(?:\(\))? \(", index, flags=re.M)
     assert entries and not [e for e in entries if e.startswith("_")]

@@ -10,8 +10,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from langevin import InelasticCollapse
-from scenes import glossary, scene, sweep
+from granukin.langevin import InelasticCollapse
+from granukin.scenes import glossary, scene, sweep
 
 EXAMPLES = Path(__file__).resolve().parent.parent / "examples"
 

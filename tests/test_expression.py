@@ -8,7 +8,7 @@ import sympy as sp
 from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
-from langevin.expression import MAX_DEPTH, MAX_EXPONENT, MAX_LENGTH, ExpressionError, parse
+from granukin.langevin.expression import MAX_DEPTH, MAX_EXPONENT, MAX_LENGTH, ExpressionError, parse
 
 m, P0, N, M = sp.symbols("m P0 N M", real=True)
 SYMBOLS = {"m": m, "P0": P0, "N": N, "M": M}

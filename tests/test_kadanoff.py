@@ -6,8 +6,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from langevin import InelasticCollapse
-from langevin.kadanoff import Kadanoff
+from granukin.langevin import InelasticCollapse
+from granukin.langevin.kadanoff import Kadanoff
 
 
 @settings(max_examples=25)
@@ -31,7 +31,7 @@ def test_elastic_rods_equilibrate_at_the_wall_temperature():
     """r = 1: the thermal wall brings the rods to equilibrium at T_wall. Seed 4, N = 3,
     duration 4000 (about 10^4 wall hits); the exact time average of v^2 within 4 block
     standard errors of T_wall."""
-    import scenes
+    from granukin import scenes
     res = scenes.run({"model": "kadanoff", "seed": 4, "params": {"N": 3, "L": 1.0, "r": 1.0, "T_wall": 1.7},
                       "time": {"burn_in": 20.0, "duration": 4000.0, "sample_every": 2.0},
                       "observe": {"T_g": True, "W": True}})
@@ -42,7 +42,7 @@ def test_elastic_rods_equilibrate_at_the_wall_temperature():
 
 def test_inelastic_rods_cool_below_the_wall_and_balance_energy():
     """N (1 - r) = 0.2 < 1: no collapse; injected = dissipated power within 4 stderr; T_g < T_wall."""
-    import scenes
+    from granukin import scenes
     res = scenes.run({"model": "kadanoff", "seed": 2, "params": {"N": 20, "L": 0.2, "r": 0.99},
                       "time": {"burn_in": 2.0, "duration": 200.0, "sample_every": 0.1},
                       "observe": {"T_g": True, "W": True, "injected_power": True}})

@@ -6,7 +6,7 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from meanfield import FokkerPlanck, Grid, forces
+from granukin.meanfield import FokkerPlanck, Grid, forces
 
 FORCES = [forces.linear(2.0), forces.two_regime(0.05, 0.0, 0.3), forces.two_regime(0.1, 0.5, 0.2)]
 
@@ -75,7 +75,7 @@ def test_particles_follow_the_pde_in_time():
     <v^2>(t) of N = 20000 particles (seed 8, dt = 0.005) at t = 0.1, 0.3, 1 against the PDE
     (1024 cells, dt = 0.0005; its O(dt) error ~1e-4) within 4 standard errors of the particle
     mean (std(v^2) / sqrt(N)) at each time."""
-    from meanfield import particles
+    from granukin.meanfield import particles
     f = forces.two_regime(0.1, 0.0, 0.3)
     grid = Grid(12.0, 1024)
     solver = FokkerPlanck(grid, f, 1.0, 1.0, 0.0005)

@@ -6,7 +6,7 @@ import sympy
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from meanfield import forces
+from granukin.meanfield import forces
 
 SHIPPED = [forces.linear(0.7), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.05, 0.5, 0.2),
            forces.two_regime(1.0, 1.0, 2.0), forces.from_expression("-u**3 - sign(u)*sqrt(Abs(u))")]

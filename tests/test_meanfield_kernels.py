@@ -5,7 +5,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from hypothesis.extra.numpy import arrays
 
-from meanfield import forces, particles
+from granukin.meanfield import forces, particles
 
 EXACT = [forces.linear(1.3), forces.two_regime(0.1, 0.0, 0.3), forces.two_regime(0.2, 1.0, 0.5),
          forces.from_expression("-u**3"), forces.from_expression("-u*Abs(u) - sign(u)/2")]

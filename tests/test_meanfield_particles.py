@@ -4,8 +4,8 @@ import math
 import numpy as np
 import pytest
 
-from langevin.stats import scalar
-from meanfield import forces, particles
+from granukin.langevin.stats import scalar
+from granukin.meanfield import forces, particles
 
 
 def test_linear_closed_form_tends_to_the_continuum_law_at_order_two():

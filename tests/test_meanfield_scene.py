@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 import scipy.stats
 
-import scenes
-from scenes.spec import SceneError
+from granukin import scenes
+from granukin.scenes.spec import SceneError
 
 
 def _scene(method, g="linear", observe=None, **params):
@@ -22,7 +22,7 @@ def test_the_three_methods_give_the_exact_linear_law():
     """g = -gamma u: variance T_F / (1 + gamma tau) = 1/3 (N -> inf, dt -> 0). The PDE
     methods to round-off at the cells; the particles (seed 2, N = 4000, 80 samples) within
     4 block standard errors of the scheme's exact variance at dt = 0.05 and N = 4000."""
-    from meanfield import linear_stationary_variance
+    from granukin.meanfield import linear_stationary_variance
     for method in ("stationary", "fokker_planck"):
         obs = scenes.run(_scene(method, observe={"T_g": True, "a2": True, "U": True, "G": True,
                                                   "velocity_pdf": True}))["observables"]
@@ -81,7 +81,7 @@ def test_U_and_G_need_a_pde_method():
 
 
 def test_paper_checks_quick_pass(tmp_path):
-    import paper_checks
+    from granukin import paper_checks
     for name in ("sec5_gaussian", "sec5_core_tail"):
         check = paper_checks.run(name, "quick", tmp_path)
         assert check.passed, check.table()

@@ -6,8 +6,8 @@ import pytest
 import scipy.stats
 import sympy as sp
 
-from langevin.stats import block_means, scalar
-from meanfield import FokkerPlanck, Grid, NotConverged, forces, particles, solve, tail_fits
+from granukin.langevin.stats import block_means, scalar
+from granukin.meanfield import FokkerPlanck, Grid, NotConverged, forces, particles, solve, tail_fits
 
 
 def test_eq_angelo4_as_printed_has_a_sign_typo():

@@ -1,8 +1,8 @@
 """The quick sizes of the ring and wall-model paper checks (Figs. 1-10) pass and draw their
-figures; the full sizes are run by hand: python -m paper_checks --full."""
+figures; the full sizes are run by hand: python -m granukin.paper_checks --full."""
 import pytest
 
-import paper_checks
+from granukin import paper_checks
 
 SECTION_II = ["fig01_kadanoff", "fig02_temperature_vs_r", "fig03_energy_balance",
               "fig04_density_profiles", "fig05_correlation_1d", "fig06_d2_vs_r", "fig07_entropy",

@@ -4,9 +4,9 @@ import inspect
 
 import pytest
 
-from langevin import bird, kadanoff, ring
-from langevin.params import REQUIRED, ParameterError
-from scenes import scene
+from granukin.langevin import bird, kadanoff, ring
+from granukin.langevin.params import REQUIRED, ParameterError
+from granukin.scenes import scene
 
 
 @pytest.mark.parametrize("module, cls, name, extra", [

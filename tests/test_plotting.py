@@ -11,23 +11,32 @@ from types import SimpleNamespace
 import numpy as np
 import pytest
 
-from langevin import spatial as S
+from granukin.langevin import spatial as S
 
 ROOT = Path(__file__).resolve().parents[1]
 BACKEND = ("langevin", "boxes", "meanfield")
 
 
+def package_of(name: str, names=()) -> list[str]:
+    """The toolkit package (or other top-level package) a dotted import names: under the
+    import root, ``granukin.scenes.x`` is ``scenes`` and ``from granukin import scenes`` too."""
+    parts = name.split(".")
+    if parts[0] != "granukin":
+        return [parts[0]]
+    return [parts[1]] if len(parts) > 1 else list(names)
+
+
 def imported_packages(path: Path) -> list[tuple[int, str]]:
-    """(line, top-level package) of every import statement in the file, relative imports
-    resolved against the file's own package."""
+    """(line, package) of every import statement in the file, relative imports resolved
+    against the file's own package."""
     package = path.relative_to(ROOT).parent.parts
     found = []
     for node in ast.walk(ast.parse(path.read_text(), str(path))):
         if isinstance(node, ast.Import):
-            found += [(node.lineno, alias.name.split(".")[0]) for alias in node.names]
+            found += [(node.lineno, top) for alias in node.names for top in package_of(alias.name)]
         elif isinstance(node, ast.ImportFrom):
             if node.level == 0:
-                found.append((node.lineno, node.module.split(".")[0]))
+                found += [(node.lineno, top) for top in package_of(node.module, [a.name for a in node.names])]
             else:
                 base = package[:len(package) - (node.level - 1)]
                 found.append((node.lineno, base[0] if base else "<above the top package>"))
@@ -56,13 +65,13 @@ def test_imports_and_plots_leave_the_matplotlib_backend_alone(tmp_path):
         import numpy as np
         matplotlib.rcParams["backend"] = "svg"
         for name in {BACKEND + ("scenes",)!r}:
-            package = importlib.import_module(name)
-            for module in pkgutil.walk_packages(package.__path__, name + "."):
+            package = importlib.import_module("granukin." + name)
+            for module in pkgutil.walk_packages(package.__path__, "granukin." + name + "."):
                 if not module.name.endswith("__main__"):
                     importlib.import_module(module.name)
-        import scenes
-        from langevin.plotting import plot_snapshot
-        from scenes.scene import write
+        from granukin import scenes
+        from granukin.langevin.plotting import plot_snapshot
+        from granukin.scenes.scene import write
         result = scenes.run({{"model": "ring", "seed": 3,
                               "params": {{"N": 40, "tau": 1.0, "r": 0.9, "dt": 0.05}},
                               "time": {{"burn_in": 5.0, "duration": 20.0, "sample_every": 1.0}},

@@ -8,10 +8,10 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from langevin import InelasticCollapse, Ring
-from langevin.collisions import collide_1d
-from langevin.reference import ring_steps
-from langevin.stats import block_stderr
+from granukin.langevin import InelasticCollapse, Ring
+from granukin.langevin.collisions import collide_1d
+from granukin.langevin.reference import ring_steps
+from granukin.langevin.stats import block_stderr
 
 
 @given(vi=st.floats(-1e3, 1e3), vj=st.floats(-1e3, 1e3), r=st.floats(0, 1))
@@ -78,7 +78,7 @@ def test_energy_balance_two_independent_measurements():
     """Stationary ring, tau = 2, r = 0.8, N = 200, seed 8: the power dissipated in
     collisions (W) equals the power injected by the bath, and both equal the discrete
     identity (T_F - T_g) sinh(dt/tau)/dt, within 4 combined block standard errors."""
-    import scenes
+    from granukin import scenes
     res = scenes.run({"model": "ring", "seed": 8,
                       "params": {"N": 200, "tau": 2.0, "r": 0.8, "dt": 0.02},
                       "time": {"burn_in": 50.0, "duration": 1500.0, "sample_every": 1.0},

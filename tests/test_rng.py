@@ -4,13 +4,13 @@ and through a scene."""
 import numpy as np
 import pytest
 
-import boxes
-from langevin.bird import Bird
-from langevin.params import ParameterError
-from langevin.ring import Ring
-from langevin.rng import generator, seed_sequence
-from meanfield import linear, particles
-from scenes import scene
+from granukin import boxes
+from granukin.langevin.bird import Bird
+from granukin.langevin.params import ParameterError
+from granukin.langevin.ring import Ring
+from granukin.langevin.rng import generator, seed_sequence
+from granukin.meanfield import linear, particles
+from granukin.scenes import scene
 
 
 def test_an_int_is_its_seed_sequence_and_default_rng():

@@ -6,9 +6,9 @@ import sys
 import numpy as np
 import pytest
 
-import scenes
-from scenes.cli import default_scene, main
-from scenes.progress import Progress
+from granukin import scenes
+from granukin.scenes.cli import default_scene, main
+from granukin.scenes.progress import Progress
 
 SMALL = {"model": "ring", "seed": 5,
          "params": {"N": 50, "tau": 2.0, "r": 0.8, "dt": 0.02},
@@ -128,7 +128,7 @@ def test_cli_writes_result_arrays_and_plots(tmp_path):
                                          "density_profile": True, "energy_series": True,
                                          "collision_rate": True, "injected_power": True})))
     out = tmp_path / "out"
-    proc = subprocess.run([sys.executable, "-m", "scenes.cli", "run", str(path), "-o", str(out)],
+    proc = subprocess.run([sys.executable, "-m", "granukin.scenes.cli", "run", str(path), "-o", str(out)],
                           capture_output=True, text=True, timeout=300)
     assert proc.returncode == 0, proc.stderr
     assert "T_g" in proc.stdout and "ok:" in proc.stdout
@@ -169,7 +169,7 @@ def test_real_sigint_writes_the_work_done(tmp_path):
     path.write_text(_toml(scene(time__duration=1e7, time__burn_in=0.0, time__sample_every=1.0,
                                 observe={"T_g": True})))
     out = tmp_path / "out"
-    proc = subprocess.Popen([sys.executable, "-m", "scenes.cli", "run", str(path), "-o", str(out),
+    proc = subprocess.Popen([sys.executable, "-m", "granukin.scenes.cli", "run", str(path), "-o", str(out),
                              "--progress"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     seen = ""
     while "%" not in seen:                  # the bar is drawn: the run loop is going

@@ -8,9 +8,9 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from langevin import spatial as S
-from langevin.plotting import plot_snapshot
-from langevin.stats import scalar
+from granukin.langevin import spatial as S
+from granukin.langevin.plotting import plot_snapshot
+from granukin.langevin.stats import scalar
 
 
 def brute_distances(x, L):
@@ -154,7 +154,7 @@ def test_correlation_integral_with_the_pairs_i_equal_j_as_eq_co_fun():
     """include_self counts the N pairs i = j: C = 1/N + (1 - 1/N) C_pairs, exactly."""
     from types import SimpleNamespace
 
-    from langevin.spatial import CorrelationIntegral, correlation_integral
+    from granukin.langevin.spatial import CorrelationIntegral, correlation_integral
     rng = np.random.default_rng(3)
     x = rng.uniform(0, 50.0, 50)
     R = np.array([0.1, 1.0, 10.0])

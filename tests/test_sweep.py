@@ -20,11 +20,11 @@ import numpy as np
 import psutil
 import pytest
 
-import scenes
-from scenes import cli, collect
-from scenes import sweep as SW
-from scenes.plot import replica_mean
-from scenes.spec import SceneError
+from granukin import scenes
+from granukin.scenes import cli, collect
+from granukin.scenes import sweep as SW
+from granukin.scenes.plot import replica_mean
+from granukin.scenes.spec import SceneError
 
 # 8 points: max_collisions = 1 makes every point of that row meet an inelastic collapse
 # (about 0.5 collisions per step, so some step soon has two), the other row runs
@@ -211,7 +211,7 @@ def _snapshot(out):
 
 
 def _start(path, out):
-    return subprocess.Popen([sys.executable, "-m", "scenes.cli", "sweep", str(path), "-o", str(out),
+    return subprocess.Popen([sys.executable, "-m", "granukin.scenes.cli", "sweep", str(path), "-o", str(out),
                              "--workers", "1", "-q"], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
 
 

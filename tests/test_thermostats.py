@@ -14,8 +14,8 @@ import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from langevin import Ring
-from langevin.thermostats import apply, coefficients, ou_free_flight
+from granukin.langevin import Ring
+from granukin.langevin.thermostats import apply, coefficients, ou_free_flight
 
 
 @given(h=st.floats(1e-8, 1e3), tau=st.floats(1e-4, 1e4), T_F=st.floats(1e-3, 1e3))

@@ -10,9 +10,9 @@ import sys
 # the packages live at the repository root (also importable when installed editable)
 sys.path.insert(0, os.path.abspath(os.path.join(os.path.dirname(__file__), "..", "..")))
 
-project = "granular"
-author = "granular contributors"
-copyright = "granular contributors"
+project = "granukin"
+author = "granukin contributors"
+copyright = "granukin contributors"
 
 extensions = ["sphinx.ext.autodoc", "sphinx.ext.napoleon", "sphinx.ext.viewcode"]
 
@@ -30,7 +30,7 @@ exclude_patterns = ["_build"]
 # primes stay primes (beta', g''), quotes stay straight, as in the docstrings
 smartquotes = False
 html_theme = "alabaster"
-html_title = "granular API reference"
+html_title = "granukin API reference"
 
 
 # The docstrings write absolute values and norms in plain text, |u|, <|v|^2>, sup|g'|, which

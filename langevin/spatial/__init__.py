@@ -3,7 +3,7 @@ of shape (N,) (the ring) or (N, d) (the Bird process) on a torus of side L.
 
 Two layers, every name re-exported here:
 
-* :mod:`langevin.spatial.measures`, pure functions of one configuration: C(R)
+* :mod:`granukin.langevin.spatial.measures`, pure functions of one configuration: C(R)
   (:func:`correlation_integral`, eq. co_fun on ordered pairs i != j, minimum image) and the
   correlation dimension d2 (:func:`fit_d2`); box occupancies (:func:`box_counts`), the
   entropy h_M (:func:`entropy_h`) and its homogeneous value (:func:`entropy_uniform`: H_M* =
@@ -11,13 +11,13 @@ Two layers, every name re-exported here:
   (:func:`box_temperature`, about each box's mean or about zero: the variances eq. (numerica)
   mixes, the reading that gives the paper's exponents in Figs. 10, 23, 24); neighbour counts
   for the restricted velocity pdfs (:func:`neighbour_counts`, Fig. 20); a2 (:func:`sonine_a2`).
-* :mod:`langevin.spatial.observers`, the observers that average them over the samples of a
+* :mod:`granukin.langevin.spatial.observers`, the observers that average them over the samples of a
   run, with block standard errors: :class:`CorrelationIntegral`, :class:`Entropy`,
   :class:`DensityPdf`, :class:`BoxTemperature`, :class:`VelocityPdfAtDensity`,
   :class:`Snapshot`, :class:`A2Series`, :func:`sonine_a2_series`, :func:`tau_c_measured`.
 
-A snapshot is drawn by :func:`langevin.plotting.plot_snapshot` (Figs. 4 and 11); scenes name
-these observables in their ``observe`` table (:mod:`scenes.spatial`).
+A snapshot is drawn by :func:`granukin.langevin.plotting.plot_snapshot` (Figs. 4 and 11); scenes name
+these observables in their ``observe`` table (:mod:`granukin.scenes.spatial`).
 """
 from .measures import (
                        BOX_MEANS,

@@ -1,7 +1,7 @@
 """Pure functions of one configuration of the particle models (paper sections II and III):
 positions ``x`` of shape (N,) (the ring) or (N, d) (the Bird process) on a torus of side L,
 velocities ``v`` of the same shape. Nothing here keeps state or draws random numbers; the
-observers of :mod:`langevin.spatial.observers` average these over the samples of a run.
+observers of :mod:`granukin.langevin.spatial.observers` average these over the samples of a run.
 
 * :func:`correlation_integral` C(R) (eq. co_fun; ordered pairs i != j, minimum image) on a
   grid of R (:func:`log_grid`), from :func:`pair_counts`: O(N log N) per configuration in

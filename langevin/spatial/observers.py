@@ -1,7 +1,7 @@
-"""Observers of the spatial observables (:class:`langevin.observables.Observer`): each
-computes a function of :mod:`langevin.spatial.measures` at every sample of a run and
+"""Observers of the spatial observables (:class:`granukin.langevin.observables.Observer`): each
+computes a function of :mod:`granukin.langevin.spatial.measures` at every sample of a run and
 averages it, with standard errors from contiguous blocks of samples
-(:func:`langevin.stats.block_means`).
+(:func:`granukin.langevin.stats.block_means`).
 
 * :class:`CorrelationIntegral` C(R) and d2 (optionally with the pairs i = j, as eq. co_fun).
 * :class:`Entropy` H_M/H_M*, :class:`DensityPdf` f_M(m) and :class:`BoxTemperature` T_M(m)
