@@ -18,9 +18,10 @@ from .gillespie import GillespieResult, simulate
 from .local_equilibrium import rescaled_pdf, velocity_pdf
 from .master import MasterEquation, integrate
 from .master import stationary as master_stationary
+from .process import Process
 from .rates import RateError, RateModel, biased, make, power, unbiased
 
 __all__ = ["coarse_grain", "geometric_to_poisson", "poisson_limit", "Law", "finite_law",
            "product_law", "stationary", "Fit", "fit", "GillespieResult", "simulate",
-           "rescaled_pdf", "velocity_pdf", "MasterEquation", "integrate", "master_stationary",
+           "rescaled_pdf", "velocity_pdf", "MasterEquation", "integrate", "master_stationary", "Process",
            "RateError", "RateModel", "biased", "make", "power", "unbiased"]

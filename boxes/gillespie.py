@@ -249,7 +249,7 @@ SLICE = 1 << 22
 
 
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
-             burn_in: float = 0.1, chunks: int = 64, snapshots: bool = False,
+             burn_in: int | None = None, chunks: int = 64, snapshots: bool = False,
              rng: np.random.Generator | int | None = None, progress=None,
              sampler: str = "auto") -> GillespieResult:
     """Simulate ``hops`` hops of N particles in M boxes and average f_M(m).
@@ -261,8 +261,10 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     N, M : int
         Particles (>= 1) and boxes (>= 1).
     hops : int
-        Hops averaged over (>= chunks); ``burn_in * hops`` more are run first from
-        independent uniform placement and discarded.
+        Hops averaged over (>= chunks).
+    burn_in : int, optional
+        Hops run first from independent uniform placement and discarded (default
+        ``hops // 10``). The model's clock is the hop count: both are numbers of hops.
     chunks : int
         Blocks of the run: each gives its own average, for the standard errors. A chunk of
         fewer than N hops ends before the particles have hopped once each on average, so the
@@ -288,8 +290,10 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:
             raise ValueError(f"{name} = {val!r}: must be an integer >= {low}")
-    if not (0.0 <= burn_in <= 10.0):
-        raise ValueError(f"burn_in = {burn_in!r}: must be in [0, 10] (fraction of hops)")
+    if burn_in is None:
+        burn_in = hops // 10
+    if not isinstance(burn_in, (int, np.integer)) or isinstance(burn_in, bool) or burn_in < 0:
+        raise ValueError(f"burn_in = {burn_in!r}: must be an integer >= 0 (hops discarded)")
     if hops < chunks:
         raise ValueError(f"hops = {hops}: must be >= chunks = {chunks}")
     if sampler not in SAMPLERS:
@@ -307,7 +311,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
                                np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [])
     run = Hopper(model, N, M, n, rng, sampler)
     c = run.c
-    n_burn = int(burn_in * hops)
+    n_burn = int(burn_in)
     if progress is not None:
         progress.total = float(n_burn + hops)
         progress.label = f"boxes gillespie N={N} M={M}"

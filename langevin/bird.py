@@ -36,6 +36,7 @@ import math
 import numpy as np
 
 from . import _bird_kernels as K
+from . import measure
 from .base import Chunk, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
@@ -139,6 +140,11 @@ class Bird(ParticleModel):
     and velocities Gaussian of variance T0 per component; the initial state and the
     dynamics use two streams spawned from ``rng``. Beyond the ranges of each key, the
     cross-key rules of :func:`validate` apply (tau_c >= dt; the range l against L)."""
+
+    #: observables offered by :func:`granukin.langevin.measure.run` (name -> options)
+    observables = {**measure.without(measure.OBSERVABLES, "tc_fraction"), **measure.SPATIAL_OBSERVABLES}
+    #: tau_c_measured counts a collision for its initiator only (the analogue of the imposed tau_c)
+    per_collision = 1
 
     def __init__(self, *, rng=None, **params):
         p = resolved(validate_table("Bird", params, PARAMS))

@@ -15,6 +15,7 @@ import math
 import numpy as np
 
 from . import _kadanoff_kernels as K
+from . import measure
 from ._ring_kernels import empty_heap
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
@@ -41,6 +42,8 @@ class Kadanoff(ParticleModel):
     x = 0 and a reflecting wall at x = L, event driven."""
 
     d = 1
+    #: observables offered by :func:`granukin.langevin.measure.run` (name -> options)
+    observables = measure.without(measure.OBSERVABLES, "tc_fraction")
 
     def __init__(self, *, rng=None, dt=None, **params):
         p = validate_table("Kadanoff", params, PARAMS)

@@ -29,6 +29,7 @@ import math
 import numpy as np
 
 from . import _ring_kernels as K
+from . import measure
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
@@ -71,6 +72,10 @@ class Ring(ParticleModel):
     """
 
     d = 1
+    #: observables offered by :func:`granukin.langevin.measure.run` (name -> options)
+    observables = {**measure.OBSERVABLES, **measure.SPATIAL_OBSERVABLES}
+    #: a collision counts for both partners in tau_c_measured (tau_c* = 1/chi)
+    per_collision = 2
 
     def __init__(self, *, rng=None, **params):
         p = validate_table("Ring", params, PARAMS)

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from .results import Estimate
+
 
 def block_stderr(series, min_blocks: int = 16) -> float:
     """Standard error of the mean of a correlated 1-D series (nan for fewer than 2 samples)."""
@@ -24,11 +26,11 @@ def block_stderr(series, min_blocks: int = 16) -> float:
     return float(best)
 
 
-def scalar(series, min_blocks: int = 16) -> dict:
-    """``{"value": mean, "stderr": block standard error, "samples": n}`` of a series."""
+def scalar(series, min_blocks: int = 16) -> Estimate:
+    """The mean of a series with its block standard error, an :class:`Estimate`
+    (``{"value", "stderr", "samples"}``)."""
     x = np.asarray(series, dtype=float)
-    return {"value": float(x.mean()) if x.size else float("nan"),
-            "stderr": block_stderr(x, min_blocks), "samples": int(x.size)}
+    return Estimate(float(x.mean()) if x.size else float("nan"), block_stderr(x, min_blocks), x.size)
 
 
 def mean_stderr(values) -> np.ndarray:

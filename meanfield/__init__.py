@@ -8,6 +8,7 @@ as particles (:mod:`granukin.meanfield.particles`), by its nonlinear Fokker-Plan
 """
 from .fokker_planck import FokkerPlanck, Grid, effective_force
 from .forces import Force, Pieces, from_expression, from_function, linear, make, two_regime
+from .model import Particles, solve_law
 from .particles import (
                         STRONG_ORDER,
                         WEAK_ORDER,
@@ -22,7 +23,7 @@ from .particles import (
 )
 from .stationary import NotConverged, Stationary, potential, solve, tail_fits
 
-__all__ = ["FokkerPlanck", "Force", "Grid", "NotConverged", "Pieces", "STRONG_ORDER", "Stationary",
+__all__ = ["FokkerPlanck", "Force", "Grid", "NotConverged", "Particles", "Pieces", "STRONG_ORDER", "Stationary",
            "Stepper", "WEAK_ORDER", "coarsen", "direct_force", "effective_force", "force_method",
            "from_expression", "from_function", "linear", "linear_stationary_variance", "make", "mean_field_force",
-           "potential", "power_split", "simulate", "solve", "tail_fits", "two_regime"]
+           "potential", "power_split", "simulate", "solve", "solve_law", "tail_fits", "two_regime"]

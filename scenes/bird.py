@@ -4,13 +4,9 @@ from __future__ import annotations
 from granukin.langevin.bird import PARAMS, Bird, resolved, validate
 from granukin.langevin.thermostats import check_bath
 
-from . import particles, spatial
+from . import particles
 from .scene import Model
 from .spec import SceneError
-
-# tc_fraction belongs to the ring's TC model, which the Bird process has no use for
-OBSERVABLES = {**{k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
-               **spatial.SPATIAL_OBSERVABLES}
 
 
 def check(params: dict) -> None:
@@ -24,14 +20,14 @@ def check(params: dict) -> None:
 
 def _run(scene, progress):
     sim = Bird(rng=scene.seed_sequence(), **scene.params)
-    return particles.run(scene, progress, sim, extra=spatial.extra(per_collision=1))
+    return particles.run(scene, progress, sim)
 
 
 MODEL = Model(
     name="bird",
     doc="Bird/DSMC process on the d-torus (d = 1, 2, 3) driven by a Langevin bath (section III)",
     params=PARAMS,
-    observables=OBSERVABLES,
+    observables=Bird.observables,
     run=_run,
     time=particles.TIME,
     check=check,

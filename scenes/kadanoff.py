@@ -16,7 +16,7 @@ MODEL = Model(
     name="kadanoff",
     doc="N inelastic rods between a thermal and a reflecting wall, event driven (Du, Li, Kadanoff)",
     params=PARAMS,
-    observables={k: v for k, v in particles.OBSERVABLES.items() if k != "tc_fraction"},
+    observables=Kadanoff.observables,
     run=_run,
     time=particles.TIME,
     plan=particles.plan("rods", 100.0, None),

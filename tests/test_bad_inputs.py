@@ -209,7 +209,7 @@ PARAMETER_CASES = {
     "boxes-rates-unknown-symbol": _bad(BOXES, ["rates.W_in", "unknown symbol 'x'"],
                                        p=", rates = { W_in = 'x/M', W_out = '1/M' }", o="P0 = true"),
     "boxes-rates-number": _bad(BOXES, ["params.rates = 3"], p=", rates = 3", o="P0 = true"),
-    "boxes-burn-in": _bad(BOXES, ["params.burn_in = 11"], p=", burn_in = 11.0", o="P0 = true"),
+    "boxes-burn-in": _bad(BOXES, ["params.burn_in = -1"], p=", burn_in = -1", o="P0 = true"),
     "boxes-beta-negative": _bad(BOXES, ["params.beta = -1"], p=", rates = 'power', beta = -1.0", o="P0 = true"),
     "boxes-beta-inf": _bad(BOXES, ["params.beta = inf"], p=", rates = 'power', beta = inf", o="P0 = true"),
     "boxes-sampler": _bad(BOXES, ["params.sampler = 'fast'"], p=", sampler = 'fast'", o="P0 = true"),

@@ -387,7 +387,7 @@ def test_sampler_and_fenwick_agree_at_heavy_filling(beta, sampler, bins):
     from scipy import stats
 
     runs = [boxes.simulate("power", 5000, 500, 4_000_000, beta=beta, rng=seed, sampler=s,
-                           burn_in=0.5) for seed, s in ((41, sampler), (42, "fenwick"))]
+                           burn_in=2_000_000) for seed, s in ((41, sampler), (42, "fenwick"))]
     width = min(r.chunk_hop.shape[1] for r in runs)
     use = np.flatnonzero(np.all([np.all(r.chunk_hop[:, :width] > 0, axis=0) for r in runs], axis=0))
     a, b = runs

@@ -310,7 +310,7 @@ def test_version(capsys):
 # -- interrupts ----------------------------------------------------------------------------
 
 BOXES = {"model": "boxes", "seed": 2,
-         "params": {"N": 300, "M": 100, "method": "gillespie", "hops": 64000, "burn_in": 1.0},
+         "params": {"N": 300, "M": 100, "method": "gillespie", "hops": 64000, "burn_in": 64000},
          "observe": {"density_pdf": True, "P0": True, "alpha": True}}
 
 
@@ -342,7 +342,7 @@ def _wait_for_bar(proc):
 
 @pytest.mark.parametrize("name,scene,measured", [
     ("ring", RING.replace("duration = 20.0", "duration = 1e7\nsample_every = 1.0"), {"T_g", "velocity_pdf"}),
-    ("boxes", 'model = "boxes"\n[params]\nmethod = "gillespie"\nhops = 100000000\nburn_in = 10.0\n'
+    ("boxes", 'model = "boxes"\n[params]\nmethod = "gillespie"\nhops = 100000000\nburn_in = 1000000000\n'
               "[observe]\nP0 = true\n", set()),          # SIGTERM in the burn-in
 ])
 def test_sigterm_ends_a_run_as_ctrl_c_does(tmp_path, name, scene, measured):

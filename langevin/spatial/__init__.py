@@ -17,7 +17,7 @@ Two layers, every name re-exported here:
   :class:`Snapshot`, :class:`A2Series`, :func:`sonine_a2_series`, :func:`tau_c_measured`.
 
 A snapshot is drawn by :func:`granukin.langevin.plotting.plot_snapshot` (Figs. 4 and 11); scenes name
-these observables in their ``observe`` table (:mod:`granukin.scenes.spatial`).
+these observables by name (:mod:`granukin.langevin.measure`), in Python and in scenes.
 """
 from .measures import (
                        BOX_MEANS,
