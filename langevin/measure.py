@@ -204,8 +204,10 @@ def run(sim, observe, *, duration: float, burn_in: float = 0.0, sample_every: fl
 
     Parameters
     ----------
-    sim : a particle model (``Ring``, ``Kadanoff``, ``Bird``, ``meanfield.Particles``)
-    observe : list of names, or dict name -> options (see ``sim.observables``)
+    sim : ParticleModel
+        ``Ring``, ``Kadanoff``, ``Bird`` or ``meanfield.Particles``.
+    observe : list or dict
+        Names, or name -> options (``sim.observables`` lists both).
     duration, burn_in : float
         Measured and discarded model time (duration > 0, burn_in >= 0).
     sample_every : float, optional
@@ -213,8 +215,11 @@ def run(sim, observe, *, duration: float, burn_in: float = 0.0, sample_every: fl
     progress : optional
         ``total``, ``update(done)`` and ``stop`` (:class:`granukin.langevin.driver.Silent` by default).
 
-    Returns :class:`Results`; an interrupted or failed run (e.g. inelastic collapse) keeps
-    what was measured in ``err.partial``, as :func:`granukin.langevin.driver.simulate` says.
+    Returns
+    -------
+    Results
+        The observables asked for. A failed run (e.g. inelastic collapse) keeps what was
+        measured in ``err.partial``, as :func:`granukin.langevin.driver.simulate` says.
     """
     if not (isinstance(duration, (int, float)) and duration > 0):
         raise ParameterError(f"duration = {duration!r}: must be a number > 0")

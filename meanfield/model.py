@@ -67,7 +67,7 @@ _FORCE_KEYS = ("g", "gamma", "tau_c", "beta_prime", "u_c")
 PARTICLE_KEYS = ("N", "tau", "T_F", "dt", *_FORCE_KEYS, "force_method", "force_bins")
 GRID_KEYS = ("tau", "T_F", "dt", *_FORCE_KEYS, "method", "cells", "v_max", "tol")
 
-#: observables of every method (U and G: the PDE methods only)
+# the observables of every method (U and G: the PDE methods only)
 OBSERVABLES = {
     "velocity_pdf": {"bins": Param(int, 101, low=3, doc="histogram bins"),
                      "v_max": Param(float, 0.0, low=0,
