@@ -12,6 +12,8 @@ import numpy as np
 import sympy as sp
 from scipy.stats import nbinom, poisson
 
+from granukin.langevin.params import ParameterError
+
 
 def _fft_convolve(a: np.ndarray, b: np.ndarray, n: int) -> np.ndarray:
     size = 1 << int(np.ceil(np.log2(a.size + b.size - 1)))
@@ -47,12 +49,12 @@ def coarse_grain(P, R: int, n: int | None = None, method: str = "auto") -> np.nd
     if P.ndim != 1 or P.size < 1 or np.any(P < 0) or not np.all(np.isfinite(P)):
         raise ValueError("P: must be a 1-D array of finite values >= 0")
     if not isinstance(R, (int, np.integer)) or R < 0:
-        raise ValueError(f"R = {R!r}: must be an integer >= 1 (0 gives the empty sum, delta_0)")
+        raise ParameterError(f"R = {R!r}: must be an integer >= 1 (0 gives the empty sum, delta_0)")
     n = P.size - 1 if n is None else n
     if n < 0:
-        raise ValueError(f"n = {n}: must be >= 0")
+        raise ParameterError(f"n = {n}: must be >= 0")
     if method not in ("auto", "direct", "fft"):
-        raise ValueError(f"method = {method!r}: must be 'auto', 'direct' or 'fft'")
+        raise ParameterError(f"method = {method!r}: must be 'auto', 'direct' or 'fft'")
     def conv(a, b):
         return convolve(a, b, n, method)
 

@@ -23,6 +23,8 @@ import numpy as np
 from scipy import optimize, sparse
 from scipy.sparse import linalg as splinalg
 
+from granukin.langevin.params import ParameterError
+
 from .coarse import coarse_grain, convolve
 from .rates import RateError, RateModel, make
 
@@ -226,11 +228,11 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
     round-off of the largest).
     """
     if average not in ("time", "hop"):
-        raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
+        raise ParameterError(f"average = {average!r}: must be 'time' or 'hop'")
     model = make(rates, beta).bind(N, M)
     count = _count_partitions(N, M)
     if count > max_states:
-        raise ValueError(f"N = {N}, M = {M}: {count} states exceed max_states = {max_states}; "
+        raise ParameterError(f"N = {N}, M = {M}: {count} states exceed max_states = {max_states}; "
                          "use product_law (state-independent rates) or simulate")
     states = [np.bincount(np.array(p, dtype=int), minlength=N + 1) for p in _partitions(N, M, N)]
     for c in states:
@@ -289,7 +291,7 @@ def product_law(rates, N: int, M: int, average: str = "time", beta: float | None
     ``Lambda = sum_{i != j} W_out(n_i) W_in(n_j)``, also written with convolutions.
     """
     if average not in ("time", "hop"):
-        raise ValueError(f"average = {average!r}: must be 'time' or 'hop'")
+        raise ParameterError(f"average = {average!r}: must be 'time' or 'hop'")
     model = make(rates, beta).bind(N, M)
     if model.uses_P0 or model.mu_beta is not None:
         raise RateError(f"rates {model.name!r} depend on the state (P0 or mu): the product "

@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from granukin.langevin.params import ParameterError
+
 MODELS = ("unbiased", "biased", "power")
 
 
@@ -54,7 +56,7 @@ def fit(m, f, model: str = "biased", stderr=None, *, m_min: int | None = None,
         at lambda = N/M (for "power", with the fitted beta).
     """
     if model not in MODELS:
-        raise ValueError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
+        raise ParameterError(f"model = {model!r}: must be one of {', '.join(MODELS)}")
     m = np.asarray(m, dtype=float)
     f = np.asarray(f, dtype=float)
     if m.shape != f.shape or m.ndim != 1:

@@ -12,6 +12,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from granukin.langevin.params import ParameterError
 from granukin.langevin.rng import generator
 from granukin.langevin.stats import block_stderr
 
@@ -125,7 +126,7 @@ class GillespieResult:
             return self.f_hop, self.stderr_hop
         if average == "time":
             return self.f_time, self.stderr_time
-        raise ValueError(f"average = {average!r}: must be 'hop' or 'time'")
+        raise ParameterError(f"average = {average!r}: must be 'hop' or 'time'")
 
 
 def _stderr(rows: np.ndarray) -> np.ndarray:
@@ -179,7 +180,7 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     probability >= 1/4), except at light filling with N < 500, where Fenwick's class tree
     is short; else Fenwick. O(N) for the shapes of the rates."""
     if sampler not in SAMPLERS:
-        raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
+        raise ParameterError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     shapes = exponents(sr)
     fits = all(b is not None and 0.0 <= b <= 1.0 for b in shapes)
     if sampler == "slots" and not fits:
@@ -289,15 +290,15 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     """
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:
-            raise ValueError(f"{name} = {val!r}: must be an integer >= {low}")
+            raise ParameterError(f"{name} = {val!r}: must be an integer >= {low}")
     if burn_in is None:
         burn_in = hops // 10
     if not isinstance(burn_in, (int, np.integer)) or isinstance(burn_in, bool) or burn_in < 0:
-        raise ValueError(f"burn_in = {burn_in!r}: must be an integer >= 0 (hops discarded)")
+        raise ParameterError(f"burn_in = {burn_in!r}: must be an integer >= 0 (hops discarded)")
     if hops < chunks:
-        raise ValueError(f"hops = {hops}: must be >= chunks = {chunks}")
+        raise ParameterError(f"hops = {hops}: must be >= chunks = {chunks}")
     if sampler not in SAMPLERS:
-        raise ValueError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
+        raise ParameterError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     model = make(rates, beta).bind(N, M)
     rng = generator(rng)
     m = np.arange(N + 1)

@@ -15,6 +15,8 @@ from __future__ import annotations
 
 import numpy as np
 
+from granukin.langevin.params import ParameterError
+
 
 def _weights(f, T):
     f = np.asarray(f, dtype=float)
@@ -53,7 +55,7 @@ def velocity_pdf(v, f, T, form: str = "mixture") -> np.ndarray:
         return (g * (w / np.sqrt(2 * np.pi * T))).sum(axis=-1)
     if form == "paper":
         return (g * w).sum(axis=-1) / np.dot(w, np.sqrt(2 * np.pi * T))
-    raise ValueError(f"form = {form!r}: must be 'mixture' or 'paper'")
+    raise ParameterError(f"form = {form!r}: must be 'mixture' or 'paper'")
 
 
 def variance(f, T, form: str = "mixture") -> float:
@@ -64,7 +66,7 @@ def variance(f, T, form: str = "mixture") -> float:
         return float(np.dot(w, T))
     if form == "paper":
         return float(np.dot(w, T ** 1.5) / np.dot(w, T ** 0.5))
-    raise ValueError(f"form = {form!r}: must be 'mixture' or 'paper'")
+    raise ParameterError(f"form = {form!r}: must be 'mixture' or 'paper'")
 
 
 def rescaled_pdf(x, f, T, form: str = "mixture") -> np.ndarray:
@@ -77,7 +79,7 @@ def inelastic(alpha: float, beta: float, n: int, T0: float = 1.0):
     """The paper's clustered case: ``f_M(m) ~ e^{-alpha m}/m`` (m >= 1; f_M(0) = 0 as the
     paper considers occupied boxes) and ``T_M(m) = T0 m^-beta``, on m = 0..n."""
     if not (alpha > 0 and beta >= 0 and T0 > 0 and n >= 1):
-        raise ValueError(f"alpha = {alpha}, beta = {beta}, T0 = {T0}, n = {n}: need alpha > 0, "
+        raise ParameterError(f"alpha = {alpha}, beta = {beta}, T0 = {T0}, n = {n}: need alpha > 0, "
                          "beta >= 0, T0 > 0, n >= 1")
     m = np.arange(n + 1, dtype=float)
     f = np.zeros(n + 1)

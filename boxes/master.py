@@ -25,6 +25,8 @@ from scipy import linalg
 from scipy.integrate import solve_ivp
 from scipy.stats import poisson
 
+from granukin.langevin.params import ParameterError
+
 from .rates import RateError, RateModel, make
 
 DENSE_LIMIT = 4000
@@ -130,10 +132,10 @@ def _equation(rates, N, M, beta, n_max):
             tail = np.cumsum(P[::-1])[::-1]
             n_max = int(min(N, np.flatnonzero(tail > 1e-300)[-1] + 1))
     if not (1 <= n_max <= N) or n_max + 1 > DENSE_LIMIT:
-        raise ValueError(f"n_max = {n_max}: must be in [1, N = {N}] and below {DENSE_LIMIT} "
+        raise ParameterError(f"n_max = {n_max}: must be in [1, N = {N}] and below {DENSE_LIMIT} "
                          "(the Jacobian is dense); set a smaller n_max")
     if n_max <= N / M:
-        raise ValueError(f"n_max = {n_max}: must exceed lambda = N/M = {N / M:g}")
+        raise ParameterError(f"n_max = {n_max}: must exceed lambda = N/M = {N / M:g}")
     return MasterEquation(model, N, M, n_max)
 
 
@@ -167,13 +169,13 @@ def integrate(rates, N: int, M: int, t_max: float, *, beta: float | None = None,
     Time is in hops per box.
     """
     if not (np.isfinite(t_max) and t_max > 0):
-        raise ValueError(f"t_max = {t_max!r}: must be a number > 0 (hops per box)")
+        raise ParameterError(f"t_max = {t_max!r}: must be a number > 0 (hops per box)")
     if method not in ("Radau", "BDF", "LSODA"):
-        raise ValueError(f"method = {method!r}: must be 'Radau', 'BDF' or 'LSODA'")
+        raise ParameterError(f"method = {method!r}: must be 'Radau', 'BDF' or 'LSODA'")
     eq = _equation(rates, N, M, beta, n_max)
     y0 = initial_poisson(eq) if P_init is None else np.asarray(P_init, float)[: eq.n_max + 1]
     if y0.size != eq.n_max + 1:
-        raise ValueError(f"P_init has {y0.size} entries: must have n_max + 1 = {eq.n_max + 1}")
+        raise ParameterError(f"P_init has {y0.size} entries: must have n_max + 1 = {eq.n_max + 1}")
     sol = solve_ivp(eq.rhs, (0.0, t_max), y0, method=method, jac=eq.jacobian, rtol=rtol,
                     atol=atol, t_eval=t_eval)
     if not sol.success:

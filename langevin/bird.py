@@ -194,7 +194,7 @@ class Bird(ParticleModel):
         """Injected power per particle predicted by the exact balance of the ``langevin``
         map at granular temperature T_g: d (1 - a^2)(T_F - T_g) / (2 dt) (module doc)."""
         if self.thermostat != "langevin":
-            raise ValueError(f"thermostat = {self.thermostat!r}: the balance is derived for 'langevin'")
+            raise ParameterError(f"thermostat = {self.thermostat!r}: the balance is derived for 'langevin'")
         return self.d * (1.0 - self.a ** 2) * (self.T_F - T_g) / (2.0 * self.dt)
 
 

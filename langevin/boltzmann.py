@@ -50,6 +50,8 @@ from numpy.polynomial import chebyshev as C
 from scipy.special import beta as beta_fn
 from scipy.special import roots_jacobi, roots_legendre
 
+from .params import ParameterError
+
 #: largest gamma = 2 tau/tau_c the quadratures were checked for (f changes by < 2e-10 when n_s doubles)
 GAMMA_MAX = 200.0
 
@@ -94,7 +96,7 @@ def taylor_coefficients(d: int, gamma: float, alpha: float, T_F: float, n: int) 
 def _validate(d, tau, tau_c, r, T_F, n_x, n_s, n_u):
     def need(ok, name, value, allowed):
         if not ok:
-            raise ValueError(f"{name} = {value!r}: must be {allowed}")
+            raise ParameterError(f"{name} = {value!r}: must be {allowed}")
     need(d in (1, 2, 3), "d", d, "1, 2 or 3")
     for name, value in (("tau", tau), ("tau_c", tau_c), ("T_F", T_F)):
         need(isinstance(value, (int, float)) and value > 0 and math.isfinite(value), name, value,

@@ -61,7 +61,7 @@ def coefficients(thermostat: str, h: float, tau: float, T_F: float) -> tuple[flo
         return 1.0, 0.0, False
     if thermostat == "euler":
         return 1.0 - h / tau, math.sqrt(2.0 * T_F * h / tau), False
-    raise ValueError(f"thermostat = {thermostat!r}: must be one of {', '.join(THERMOSTATS)}")
+    raise ParameterError(f"thermostat = {thermostat!r}: must be one of {', '.join(THERMOSTATS)}")
 
 
 def ou_free_flight(h: float, tau: float, T_F: float) -> tuple[float, float, np.ndarray]:
@@ -97,7 +97,7 @@ def free_flight(thermostat: str, h: float, tau: float, T_F: float) -> tuple[floa
     if thermostat == "langevin" and math.isfinite(tau):
         return ou_free_flight(h, tau, T_F)
     if thermostat not in ("langevin", "white_noise", "none"):
-        raise ValueError(f"thermostat = {thermostat!r}: free particles take 'langevin', "
+        raise ParameterError(f"thermostat = {thermostat!r}: free particles take 'langevin', "
                          "'white_noise' or 'none'")
     D = T_F / tau if thermostat == "white_noise" else 0.0     # langevin with tau = inf: no bath
     return 1.0, h, _cholesky2(2 * D * h ** 3 / 3, D * h ** 2, 2 * D * h)

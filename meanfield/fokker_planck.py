@@ -26,6 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from granukin.langevin.params import ParameterError
+
 from . import _kernels
 from .forces import Force
 
@@ -39,9 +41,9 @@ class Grid:
 
     def __post_init__(self):
         if not (isinstance(self.v_max, (int, float)) and math.isfinite(self.v_max) and self.v_max > 0):
-            raise ValueError(f"v_max = {self.v_max!r}: must be a finite number > 0")
+            raise ParameterError(f"v_max = {self.v_max!r}: must be a finite number > 0")
         if not (isinstance(self.cells, int) and self.cells >= 8):
-            raise ValueError(f"cells = {self.cells!r}: must be an integer >= 8")
+            raise ParameterError(f"cells = {self.cells!r}: must be an integer >= 8")
 
     @property
     def delta(self) -> float:
@@ -72,7 +74,7 @@ def effective_force(p: np.ndarray, grid: Grid, force: Force, at: str = "faces") 
         return force.convolve(p, grid.delta, 0.5)[:-1] * grid.delta
     if at == "centres":
         return force.convolve(p, grid.delta, 0.0) * grid.delta
-    raise ValueError(f"at = {at!r}: must be 'faces' or 'centres'")
+    raise ParameterError(f"at = {at!r}: must be 'faces' or 'centres'")
 
 
 def drift(p: np.ndarray, grid: Grid, force: Force, tau: float) -> np.ndarray:
@@ -103,7 +105,7 @@ class FokkerPlanck:
     def __init__(self, grid: Grid, force: Force, tau: float, T_F: float, dt: float):
         for key, val in (("tau", tau), ("T_F", T_F), ("dt", dt)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-                raise ValueError(f"{key} = {val!r}: must be a finite number > 0")
+                raise ParameterError(f"{key} = {val!r}: must be a finite number > 0")
         self.grid, self.force, self.tau, self.T_F, self.dt = grid, force, tau, T_F, dt
 
     def advance(self, p: np.ndarray, n_steps: int) -> np.ndarray:

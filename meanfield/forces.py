@@ -34,6 +34,7 @@ import scipy.fft
 import sympy
 
 from granukin.langevin.expression import parse
+from granukin.langevin.params import ParameterError
 
 #: the points at which a force is checked: 0, +-10^-6 ... +-10^4, dense near 0 and 1
 _CHECK_U = np.concatenate([[0.0], np.logspace(-6, 4, 401), np.linspace(0.0, 3.0, 301)[1:]])
@@ -88,24 +89,24 @@ class Force:
                 gp = np.asarray(g(u), dtype=float) * np.ones_like(u)
                 gm = np.asarray(g(-u), dtype=float) * np.ones_like(u)
         except Exception as err:  # a user function that does not take arrays
-            raise ValueError(f"g = {name!r}: could not be evaluated on a float array u "
+            raise ParameterError(f"g = {name!r}: could not be evaluated on a float array u "
                              f"({type(err).__name__}: {err}); g must be vectorised") from None
         bad = ~(np.isfinite(gp) & np.isfinite(gm))
         if bad.any():
             k = int(np.argmax(bad))
-            raise ValueError(f"g = {name!r}: g({u[k]:g}) = {gp[k]!r}, g({-u[k]:g}) = {gm[k]!r}; "
+            raise ParameterError(f"g = {name!r}: g({u[k]:g}) = {gp[k]!r}, g({-u[k]:g}) = {gm[k]!r}; "
                              "g must be finite (in double precision) for |u| <= 1e4")
         scale = np.maximum(np.abs(gp), np.abs(gm))
         asym = np.abs(gp + gm) > 1e-12 * scale + 1e-300
         if asym.any():
             k = int(np.argmax(asym))
-            raise ValueError(f"g = {name!r}: g({u[k]:g}) = {gp[k]:.6g} but g({-u[k]:g}) = "
+            raise ParameterError(f"g = {name!r}: g({u[k]:g}) = {gp[k]:.6g} but g({-u[k]:g}) = "
                              f"{gm[k]:.6g}; g must be antisymmetric, g(-u) = -g(u) "
                              "(momentum conservation)")
         heat = gp * u > 1e-12 * scale * u
         if heat.any():
             k = int(np.argmax(heat))
-            raise ValueError(f"g = {name!r}: g({u[k]:g}) * {u[k]:g} = {gp[k] * u[k]:.6g} > 0; "
+            raise ParameterError(f"g = {name!r}: g({u[k]:g}) * {u[k]:g} = {gp[k] * u[k]:.6g} > 0; "
                              "g must be dissipative, g(u) u <= 0 (inelastic collisions)")
         self.lipschitz = None if lipschitz is None else float(lipschitz)
 
@@ -144,7 +145,7 @@ class Force:
 def linear(gamma: float) -> Force:
     """g(u) = -gamma u, gamma >= 0 (1/time)."""
     if not (isinstance(gamma, (int, float)) and math.isfinite(gamma) and gamma >= 0):
-        raise ValueError(f"gamma = {gamma!r}: must be a finite number >= 0")
+        raise ParameterError(f"gamma = {gamma!r}: must be a finite number >= 0")
     gamma = float(gamma)
     return Force(lambda u: -gamma * u, f"linear(gamma={gamma:g})", lipschitz=gamma, gamma=gamma,
                  pieces=Pieces(math.inf, np.array([0.0, gamma]), np.array([0.0, gamma])))
@@ -170,7 +171,7 @@ def two_regime(tau_c: float, beta_prime: float, u_c: float) -> Force:
                                   ("beta_prime", beta_prime, lambda x: 0 <= x <= 1, "in [0, 1]"),
                                   ("u_c", u_c, lambda x: x > 0, "> 0")):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and ok(val)):
-            raise ValueError(f"{key} = {val!r}: must be a finite number {allowed}")
+            raise ParameterError(f"{key} = {val!r}: must be a finite number {allowed}")
     tau_c, beta_prime, u_c = float(tau_c), float(beta_prime), float(u_c)
     amp = u_c / tau_c
 
@@ -200,11 +201,11 @@ def from_expression(expr) -> Force:
     text = str(expr)
     e = parse(expr, {"u": U}, "g") if isinstance(expr, str) else expr   # never evaluated
     if not isinstance(e, sympy.Expr):
-        raise ValueError(f"g = {text!r}: not a sympy expression in u")
+        raise ParameterError(f"g = {text!r}: not a sympy expression in u")
     e = e.subs(sympy.Symbol("u"), U)
     extra = sorted(str(s) for s in e.free_symbols - {U})
     if extra:
-        raise ValueError(f"g = {text!r}: unknown symbol(s) {', '.join(extra)}; "
+        raise ParameterError(f"g = {text!r}: unknown symbol(s) {', '.join(extra)}; "
                          "the expression may contain only u")
     fn = sympy.lambdify(U, e, modules="numpy")
     gamma = None
@@ -232,7 +233,7 @@ def from_expression(expr) -> Force:
 def from_function(fn: Callable, name: str | None = None) -> Force:
     """A force from a vectorised Python callable ``fn(u)``."""
     if not callable(fn):
-        raise ValueError(f"g = {fn!r}: must be callable, 'linear', 'two_regime' or an expression in u")
+        raise ParameterError(f"g = {fn!r}: must be callable, 'linear', 'two_regime' or an expression in u")
     return Force(fn, name or getattr(fn, "__name__", "user function"))
 
 

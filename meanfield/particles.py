@@ -44,6 +44,7 @@ from typing import Callable
 import numpy as np
 
 from granukin.langevin import thermostats
+from granukin.langevin.params import ParameterError
 from granukin.langevin.rng import generator
 
 from . import _kernels
@@ -60,16 +61,16 @@ STIFFNESS_RANGE = 12.0
 def force_method(force: Force, method: str = "auto") -> str:
     """The mean-field method used for ``force``: ``auto`` picks the exact one available."""
     if method not in FORCE_METHODS:
-        raise ValueError(f"method = {method!r}: must be one of {', '.join(FORCE_METHODS)}")
+        raise ParameterError(f"method = {method!r}: must be one of {', '.join(FORCE_METHODS)}")
     if method == "auto":
         if force.gamma is not None:
             return "linear"
         # a non-integer power law costs ~100 exponential passes when sorted: the FFT is faster
         return "sorted" if force.pieces is not None and force.pieces.amplitude == 0.0 else "fft"
     if method == "linear" and force.gamma is None:
-        raise ValueError(f"method = 'linear': g = {force.name} is not linear")
+        raise ParameterError(f"method = 'linear': g = {force.name} is not linear")
     if method == "sorted" and force.pieces is None:
-        raise ValueError(f"method = 'sorted': g = {force.name} is not piecewise polynomial "
+        raise ParameterError(f"method = 'sorted': g = {force.name} is not piecewise polynomial "
                          "(integer powers, or a two-regime power law); use 'fft'")
     return method
 
@@ -112,7 +113,7 @@ def mean_field_force(v: np.ndarray, force: Force, method: str = "auto", bins: in
             _kernels.sorted_exponentials(v, order, p.u_c, s_nodes, p.amplitude * c_nodes, out)
     else:
         if bins < 2:
-            raise ValueError(f"bins = {bins!r}: must be an integer >= 2")
+            raise ParameterError(f"bins = {bins!r}: must be an integer >= 2")
         lo, hi = float(v.min()), float(v.max())
         delta = (hi - lo) / (bins - 1) if hi > lo else 1.0
         rho = np.empty(bins)
@@ -171,11 +172,11 @@ class Stepper:
                  bins: int = 4096):
         for key, val in (("dt", h), ("tau", tau), ("T_F", T_F)):
             if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-                raise ValueError(f"{key} = {val!r}: must be a finite number > 0")
+                raise ParameterError(f"{key} = {val!r}: must be a finite number > 0")
         self.method = force_method(force, method)
         rate = force.stiffness(STIFFNESS_RANGE * math.sqrt(T_F))
         if self.method != "linear" and h * rate > 1.0:
-            raise ValueError(f"dt = {h!r}: must be <= 1 / sup|g'| = {1.0 / rate:.4g} "
+            raise ParameterError(f"dt = {h!r}: must be <= 1 / sup|g'| = {1.0 / rate:.4g} "
                              f"for the explicit force step of g = {force.name}")
         self.force, self.h, self.tau, self.T_F, self.bins = force, h, tau, T_F, bins
         self.half = thermostats.coefficients("langevin", 0.5 * h, tau, T_F)[:2]

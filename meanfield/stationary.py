@@ -22,6 +22,8 @@ import numpy as np
 import scipy.optimize
 import scipy.special
 
+from granukin.langevin.params import ParameterError
+
 from .fokker_planck import Grid, effective_force
 from .forces import Force
 
@@ -105,9 +107,9 @@ def solve(grid: Grid, force: Force, tau: float, T_F: float, *, tol: float = 1e-1
     """
     for key, val in (("tau", tau), ("T_F", T_F), ("tol", tol)):
         if not (isinstance(val, (int, float)) and math.isfinite(val) and val > 0):
-            raise ValueError(f"{key} = {val!r}: must be a finite number > 0")
+            raise ParameterError(f"{key} = {val!r}: must be a finite number > 0")
     if not 0 < damping <= 1:
-        raise ValueError(f"damping = {damping!r}: must be in (0, 1]")
+        raise ParameterError(f"damping = {damping!r}: must be in (0, 1]")
     p0 = grid.gaussian(T_F) if start is None else np.asarray(start, dtype=float)
     x = np.log(np.maximum(p0, 1e-300))
     dx, dr = [], []
@@ -171,7 +173,7 @@ def tail_fits(v: np.ndarray, p: np.ndarray, v_lo: float, v_hi: float | None = No
     if stderr is not None:
         keep &= np.asarray(stderr) > 0
     if keep.sum() < 3:
-        raise ValueError(f"v_lo = {v_lo!r}: fewer than 3 points with P > 0 in the tail")
+        raise ParameterError(f"v_lo = {v_lo!r}: fewer than 3 points with P > 0 in the tail")
     x, y = v[keep], np.log(p[keep])
     w = np.ones_like(x) if stderr is None else p[keep] / np.asarray(stderr, dtype=float)[keep]
     out = {}

@@ -7,8 +7,8 @@ import math
 import numpy as np
 import pytest
 
+from granukin import boxes, scenes
 from granukin import meanfield as mf
-from granukin import scenes
 from granukin.langevin import Bird, Kadanoff, Ring, measure
 from granukin.langevin.params import ParameterError
 from granukin.langevin.results import Curve, Estimate, Results
@@ -98,3 +98,25 @@ def test_bad_times_are_refused(key, value):
     kwargs = {"duration": 1.0, key: value}
     with pytest.raises(ParameterError, match=f"{key} = {value!r}"):
         measure.run(sim, ["T_g"], **kwargs)
+
+
+BAD_CALLS = {
+    "Bird tau_c < dt": (lambda: Bird(d=2, N=100, L=10.0, tau=1.0, T_F=1.0, r=0.8, dt=0.01, tau_c=0.001, l=1.0),
+                        "tau_c = 0.001"),
+    "boxes.simulate burn_in": (lambda: boxes.simulate("biased", 30, 10, 1000, burn_in=-1),
+                               "burn_in = -1"),
+    "boxes.Process N": (lambda: boxes.Process(N=0), "params.N = 0"),
+    "boxes.fit model": (lambda: boxes.fit(np.arange(3), np.ones(3), "curly"),
+                        "model = 'curly'"),
+    "meanfield Stepper dt": (lambda: mf.Stepper(mf.make("linear"), -1.0, 1.0, 1.0), "dt = -1.0"),
+    "meanfield Grid cells": (lambda: mf.Grid(4.0, 3), "cells = 3"),
+    "meanfield Particles N": (lambda: mf.Particles(N=1), "Particles.N = 1"),
+    "Ring thermostat": (lambda: Ring(N=10, r=0.9, dt=0.01, thermostat="hot"), "thermostat = 'hot'"),
+}
+
+
+@pytest.mark.parametrize("name", BAD_CALLS)
+def test_every_package_raises_the_one_parameter_error_naming_the_key(name):
+    call, says = BAD_CALLS[name]
+    with pytest.raises(ParameterError, match=says.replace(".", r"\.").replace("(", r"\(")):
+        call()

@@ -24,6 +24,7 @@ import math
 import numpy as np
 
 from .. import _spatial_kernels as SK
+from ..params import ParameterError
 
 
 def as_points(x) -> np.ndarray:
@@ -35,7 +36,7 @@ def as_points(x) -> np.ndarray:
 def log_grid(R_min: float, R_max: float, points: int) -> np.ndarray:
     """``points`` radii evenly spaced in log R from R_min to R_max."""
     if not 0 < R_min < R_max:
-        raise ValueError(f"R_min = {R_min!r}, R_max = {R_max!r}: need 0 < R_min < R_max")
+        raise ParameterError(f"R_min = {R_min!r}, R_max = {R_max!r}: need 0 < R_min < R_max")
     return np.geomspace(R_min, R_max, points)
 
 
@@ -95,7 +96,7 @@ def fit_d2(R, C, fit_range=None, min_decades: float = 1.0, R_floor: float = 0.0)
     if fit_range is not None:
         sel = (R[ok] >= fit_range[0]) & (R[ok] <= fit_range[1])
         if sel.sum() < 2:
-            raise ValueError(f"fit_range = {tuple(fit_range)}: fewer than 2 grid points with C > 0")
+            raise ParameterError(f"fit_range = {tuple(fit_range)}: fewer than 2 grid points with C > 0")
         slope = np.polyfit(lr[sel], lc[sel], 1)[0]
         return float(slope), (float(R[ok][sel][0]), float(R[ok][sel][-1]))
     n = lr.size
@@ -118,7 +119,7 @@ def box_grid(M: int, d: int) -> tuple[int, ...]:
     """Boxes per side (k_1, ..., k_d) with product M, as close to equal as the divisors of
     M allow (largest first)."""
     if M < 1:
-        raise ValueError(f"M = {M!r}: must be an integer >= 1")
+        raise ParameterError(f"M = {M!r}: must be an integer >= 1")
     if d == 1:
         return (M,)
     best = None
@@ -186,7 +187,7 @@ def box_temperature(x, v, L: float, M: int, about: str = "box") -> tuple[np.ndar
     zero by symmetry; unbiased, m = 1 included).
     """
     if about not in BOX_MEANS:
-        raise ValueError(f"about = {about!r}: must be one of {', '.join(BOX_MEANS)}")
+        raise ParameterError(f"about = {about!r}: must be one of {', '.join(BOX_MEANS)}")
     m, T_box, T_zero = _box_temperatures(x, v, L, M)
     return m, T_box if about == "box" else T_zero
 
