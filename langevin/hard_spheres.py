@@ -79,6 +79,7 @@ import math
 import numpy as np
 
 from . import _hard_sphere_kernels as K
+from . import measure
 from .base import Chunk, InelasticCollapse, ParticleModel
 from .bird import sigma_total
 from .observables import Observer
@@ -114,8 +115,8 @@ def ball_volume(d: int) -> float:
 
 
 def packing_fraction(d: int, N: int, L: float, sigma: float) -> float:
-    """phi = N v_d (sigma/2)^d / L^d."""
-    return N * ball_volume(d) * (0.5 * sigma) ** d / L ** d
+    """phi = N v_d (sigma/2)^d / L^d (computed without overflow for any finite L)."""
+    return ball_volume(d) * (0.5 * sigma * N ** (1.0 / d) / L) ** d
 
 
 def lattice_side(N: int, d: int) -> int:
@@ -175,9 +176,10 @@ def enskog_frequency(d: int, N: int, L: float, sigma: float, T: float, chi: floa
     (module docstring), chi = :func:`contact_value` unless given (chi = 1: Boltzmann)."""
     if chi is None:
         chi = contact_value(d, packing_fraction(d, N, L, sigma))
-    n = N / L ** d
-    # = n chi sigma_T <|g|>, <|g|> = 2 sqrt(T) Gamma((d+1)/2)/Gamma(d/2)
-    return n * chi * sigma_total(d, sigma) * 2.0 * math.sqrt(T) * math.gamma((d + 1) / 2) / math.gamma(d / 2)
+    n_sigma = (N ** (1.0 / d) * sigma / L) ** d / sigma       # n sigma^(d-1), without overflow
+    # = n chi sigma_T <|g|>, sigma_T = s_d sigma^(d-1), <|g|> = 2 sqrt(T) Gamma((d+1)/2)/Gamma(d/2)
+    return (n_sigma * chi * sigma_total(d, 1.0) * 2.0 * math.sqrt(T)
+            * math.gamma((d + 1) / 2) / math.gamma(d / 2))
 
 
 def haff_temperature(t, d: int, N: int, L: float, sigma: float, r: float, T0: float):
@@ -219,6 +221,13 @@ class HardSpheres(ParticleModel):
     packing must be placeable (:func:`check`).
     """
 
+    #: observables offered by :func:`granukin.langevin.measure.run` (name -> options): the
+    #: particle models' and the spatial ones, and ``g_contact`` (:class:`ContactValue`)
+    observables = {**measure.OBSERVABLES, **measure.SPATIAL_OBSERVABLES,
+                   "g_contact": {"bins": Param(int, 10, low=2, doc="shells of the extrapolation"),
+                                 "width": Param(float, 0.1, low=0, high=1, low_open=True,
+                                                doc="the shells cover [sigma, sigma (1 + width)]")}}
+
     def __init__(self, *, rng=None, **params):
         p = resolved(validate_table("HardSpheres", params, PARAMS))
         check(p)
@@ -228,6 +237,9 @@ class HardSpheres(ParticleModel):
         self.tau, self.T_F, self.thermostat = p["tau"], p["T_F"], p["thermostat"]
         self.T0 = self.T_F if p["T0"] is None else p["T0"]
         self.phi = packing_fraction(self.d, self.N, self.L, self.sigma)
+        #: the collision range, as the Bird model's l: C(R) has no pairs below it, and the
+        #: correlation integral's d2 is fitted above it
+        self.l = self.sigma
         self.max_step = p["max_collisions"] or 100 * self.N + 10_000
         self.max_particle = p["max_particle_collisions"]
         d, N, L = self.d, self.N, self.L
@@ -308,6 +320,12 @@ class HardSpheres(ParticleModel):
         if v is not None:
             self.v = np.array(v, dtype=float).reshape(self.N, self.d)
         K.build_cells(self.x, self.lc, self.nc, self._ucell, self._cell, self._head, self._nxt, self._prv)
+
+    def own_observers(self, obs: dict, n_chunks: int) -> dict:
+        """The observers of this model's own observables in ``obs`` (``g_contact``)."""
+        if "g_contact" not in obs:
+            return {}
+        return {"g_contact": ContactValue(obs["g_contact"]["bins"], obs["g_contact"]["width"])}
 
     def min_gap(self) -> float:
         """The smallest pair distance in units of sigma, minus 1 (negative: an overlap),

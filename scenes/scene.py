@@ -33,6 +33,7 @@ REGISTRY = {
     "boxes": "granukin.scenes.boxes",
     "bird": "granukin.scenes.bird",
     "meanfield": "granukin.scenes.meanfield",
+    "hard_spheres": "granukin.scenes.hard_spheres",
 }
 
 

@@ -385,3 +385,49 @@ def test_theory_helpers():
         for phi in (0.01, 0.1, 0.2):
             assert contact_value(d, phi) == pytest.approx(chi_virial(d, phi), rel=3e-3)
     assert scalar([1.0, 1.0])["value"] == 1.0
+
+
+# -- scenes ---------------------------------------------------------------------------------------
+def test_scene_runs_and_balances_energy():
+    """The example scene at a reduced size (seed 1): every observable asked for comes back
+    finite, W = injected power within 4 combined standard errors, and T_g < T_F."""
+    import tomllib
+    from pathlib import Path
+
+    from granukin import scenes
+    with open(Path(__file__).resolve().parent.parent / "examples" / "hard_spheres.toml", "rb") as f:
+        source = tomllib.load(f)
+    source["params"].update(N=300, L=48.5)                # phi = 0.1 still
+    source["time"].update(burn_in=20.0, duration=40.0)
+    source["observe"]["correlation_integral"]["R_max"] = 10.0
+    result = scenes.run(source)
+    assert result["status"] == "ok"
+    o = result["observables"]
+    assert set(o) == set(source["observe"])
+    assert abs(o["W"]["value"] - o["injected_power"]["value"]) < 4 * math.hypot(
+        o["W"]["stderr"], o["injected_power"]["stderr"])
+    assert o["T_g"]["value"] < 1.0 - 4 * o["T_g"]["stderr"]
+
+
+def test_scene_refuses_what_cannot_be_packed_and_plans():
+    from granukin import scenes
+    from granukin.scenes.spec import SceneError
+    bad = {"model": "hard_spheres", "params": {"N": 100, "L": 10.0, "sigma": 1.2, "r": 0.5, "dt": 0.1},
+           "time": {"duration": 1.0}, "observe": {"T_g": True}}
+    with pytest.raises(SceneError, match=r"params.sigma = 1.2: must be in \(0, 1"):
+        scenes.scene.load(bad)
+    bad["params"]["sigma"] = 0.5
+    loaded = scenes.scene.load(bad)
+    assert loaded.budget.seconds > 0 and "collisions (Enskog" in loaded.budget.time_basis
+    with pytest.raises(SceneError, match="observe.g_contact: unknown observable"):
+        scenes.scene.load({**bad, "observe": {"g_contact": True}})
+
+
+def test_g_contact_through_measure_run():
+    """langevin.measure.run offers g_contact (the model's own observer); r = 1, phi = 0.2,
+    seed 2: within 5 standard errors plus the shells' bias (1 %) of Carnahan-Starling."""
+    from granukin.langevin import measure
+    sim = make(3, 500, 0.2, r=1.0, dt=0.1, rng=2)
+    out = measure.run(sim, {"g_contact": {}, "T_g": {}}, duration=20.0, burn_in=5.0, sample_every=0.2)
+    g = out["g_contact"]
+    assert abs(g.value - contact_value(3, sim.phi)) < 5 * g.stderr + 0.01 * g.value
