@@ -1,14 +1,18 @@
-"""python -m granukin.paper_checks [--full] [NAME ...] [-o DIR]: run the paper checks."""
+"""python -m granukin.paper_checks [--full] [NAME ...] [-o DIR]: run the paper checks.
+
+Each check is passed (every claim of the paper it lists was judged and agrees), failed
+(a row disagrees) or not judged at this size; the exit code is 1 if any check failed."""
 import argparse
 import json
 import sys
 from dataclasses import asdict
 
-from . import names, run
+from . import FAILED, NOT_JUDGED, PASSED, names, run
 
 
 def main(argv=None) -> int:
-    parser = argparse.ArgumentParser(prog="python -m granukin.paper_checks", description=__doc__)
+    parser = argparse.ArgumentParser(prog="python -m granukin.paper_checks", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("checks", nargs="*", help=f"checks to run (default all): {', '.join(names())}")
     parser.add_argument("--full", action="store_true", help="the paper's sizes (slow)")
     parser.add_argument("-o", "--out", default="paper_checks_out", help="folder for PNGs and summary.json")
@@ -17,15 +21,18 @@ def main(argv=None) -> int:
     unknown = [c for c in chosen if c not in names()]
     if unknown:
         parser.error(f"unknown check {unknown[0]!r}; known: {', '.join(names())}")
-    summary, ok = [], True
+    summary, by_verdict = [], {PASSED: [], FAILED: [], NOT_JUDGED: []}
     for name in chosen:
         check = run(name, "full" if args.full else "quick", args.out)
         print(check.table(), flush=True)
-        ok &= check.passed
-        summary.append({**asdict(check), "figure": str(check.figure), "passed": check.passed})
+        by_verdict[check.verdict].append(name)
+        summary.append({**asdict(check), "figure": str(check.figure), "verdict": check.verdict})
     with open(f"{args.out}/summary.json", "w") as fh:
         json.dump(summary, fh, indent=1, default=float)
-    return 0 if ok else 1
+    print(f"{len(by_verdict[PASSED])} passed, {len(by_verdict[FAILED])} failed, "
+          f"{len(by_verdict[NOT_JUDGED])} not judged at this size"
+          + "".join(f"; {v}: {', '.join(n)}" for v, n in by_verdict.items() if n and v != PASSED))
+    return 1 if by_verdict[FAILED] else 0
 
 
 if __name__ == "__main__":

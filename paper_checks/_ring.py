@@ -79,12 +79,21 @@ def tolerance(err, sys):
 
 
 
-def weighted_slope(x, y, e):
-    """Least-squares slope of y against x with standard errors e: ``(slope, stderr)``."""
+def line_fit(x, y, e):
+    """Weighted least-squares line y = a + b x with standard errors e:
+    ``(b, stderr of b, chi2, degrees of freedom)``, chi2 with the errors e as given."""
+    x, y = np.asarray(x, dtype=float), np.asarray(y, dtype=float)
     w = 1.0 / np.asarray(e, dtype=float) ** 2
     A = np.vstack([np.ones_like(x), x]).T
     cov = np.linalg.inv(A.T @ (A * w[:, None]))
-    return float((cov @ (A.T @ (w * y)))[1]), float(math.sqrt(cov[1, 1]))
+    coef = cov @ (A.T @ (w * y))
+    chi_sq = float(np.sum(w * (y - A @ coef) ** 2))
+    return float(coef[1]), float(math.sqrt(cov[1, 1])), chi_sq, int(x.size - 2)
+
+
+def weighted_slope(x, y, e):
+    """Least-squares slope of y against x with standard errors e: ``(slope, stderr)``."""
+    return line_fit(x, y, e)[:2]
 
 
 def slope_with_systematic(x, y, e):

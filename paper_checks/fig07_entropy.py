@@ -2,7 +2,8 @@
 H_M = exp(<h_M>) and H_M* the same for independent uniform particles (paper: H_M* ~ 63).
 
 H_M* is computed exactly from the binomial box occupancies of N independent particles
-(64.16 for N = 200, M = 80; the Poisson approximation of eq. poissonh gives 64.00).
+(64.16 for N = 200, M = 80; the Poisson approximation of eq. poissonh gives 64.00): no
+verdict on the caption's "H_M* ~ 63", the row states that it is 1.2 below the exact value.
 
 At tau = 0.01 the positions barely move (D = T_F tau = 0.01: a rod needs ~300 time units to
 cross a box), so a run samples about one configuration and its time average scatters like
@@ -17,7 +18,7 @@ import numpy as np
 
 from granukin.langevin.plotting import save, subplots
 
-from . import Check, Row
+from . import Check, Row, exact
 from ._ring import SIZES, TAUS, grid
 
 TITLE = "Fig. 7: entropy ratio H_M/H_M* against r, four tau (ring, N = 200, M = 80)"
@@ -28,8 +29,9 @@ def run(size, out):
     rs = SIZES[size]["r"]
     check = Check("fig07_entropy", TITLE, size)
     H_star = g[TAUS[0], rs[0]]["H_M_star"]
-    check.rows.append(Row("H_M* (N = 200, M = 80)", H_star, 0.0, "~63", abs(H_star - 63) < 1.5,
-                          "the paper's '~63' read as 63 +- 1.5 (exact: 64.16)"))
+    check.rows.append(exact("H_M* (N = 200, M = 80)", H_star, "~63", 63,
+                            what="exact (binomial boxes)",
+                            note="the Poisson approximation of eq. (poissonh) gives 64.00"))
     single = _single_configuration_sd(200, 80)
     for r in rs:
         h, e = g[0.01, r]["entropy"]

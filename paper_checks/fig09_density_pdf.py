@@ -4,7 +4,8 @@ since N is fixed). Clustered (tau = 100, r = 0.7): f_M ~ (1/m) exp(-c m) with c 
 
 c is the weighted slope of -ln(m f_M) against m over 3 <= m <= 20, its tolerance 4 x
 (standard error (+) the fit-range systematic, half the difference of the slopes over the
-two halves of that range).
+two halves of that range); the form exp(-c m)/m ("fits very well") is judged by the
+chi-square of that fit.
 """
 from __future__ import annotations
 
@@ -12,8 +13,8 @@ import numpy as np
 
 from granukin.langevin.plotting import save, subplots
 
-from . import Check, Row
-from ._ring import box_runs, slope_with_systematic, tolerance
+from . import Check, Row, goodness_of_fit, judge
+from ._ring import box_runs, line_fit, slope_with_systematic
 
 TITLE = "Fig. 9: box occupancy f_M(m), homogeneous and clustered (ring, N = 300, M = 100)"
 
@@ -29,10 +30,12 @@ def run(size, out):
     c = b["clustered"]
     m, f, e = c["m"], c["f"], c["f_err"]
     sel = (m >= 3) & (m <= 20) & (f > 0) & (e > 0)
-    slope, err, sys = slope_with_systematic(m[sel].astype(float), np.log(m[sel] * f[sel]), e[sel] / f[sel])
-    tol = tolerance(err, sys)
-    check.rows.append(Row("c in f_M ~ exp(-c m)/m, clustered", -slope, err, 0.14, abs(-slope - 0.14) < tol,
-                          f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"))
+    x, y, s = m[sel].astype(float), np.log(m[sel] * f[sel]), e[sel] / f[sel]
+    slope, err, sys = slope_with_systematic(x, y, s)
+    _, _, chi_sq, dof = line_fit(x, y, s)
+    check.rows.append(goodness_of_fit("form exp(-c m)/m, clustered, 3 <= m <= 20", chi_sq, dof, "fits very well",
+                                      note="block errors, taken independent across m"))
+    check.rows.append(judge("c in f_M ~ exp(-c m)/m, clustered", -slope, err, 0.14, systematic=sys))
     check.figure = _plot(b, -slope, out / "fig09_density_pdf.png")
     return check
 

@@ -13,39 +13,54 @@ box variance of independent replicas.
 """
 from __future__ import annotations
 
+import math
+
 import numpy as np
+from scipy.stats import chi2
 
 from granukin.langevin.plotting import save, subplots
 
-from . import Check, Row
-from ._ring import box_runs, slope_with_systematic, tolerance
+from . import Check, Row, goodness_of_fit, judge
+from ._ring import box_runs, line_fit, slope_with_systematic
 
 TITLE = "Fig. 10: box temperature T_M(m), homogeneous and clustered (ring, N = 300, M = 100)"
 
 
 def _beta(m, T, e, lo, hi):
+    """``(beta, stderr, fit-range systematic, chi2, dof)`` of T ~ m^-beta over lo <= m <= hi."""
     sel = (m >= lo) & (m <= hi) & np.isfinite(T) & (T > 0) & (e > 0)
-    s, err, sys = slope_with_systematic(np.log(m[sel].astype(float)), np.log(T[sel]), e[sel] / T[sel])
-    return -s, err, sys
+    x, y, s = np.log(m[sel].astype(float)), np.log(T[sel]), e[sel] / T[sel]
+    slope, err, sys = slope_with_systematic(x, y, s)
+    _, _, chi_sq, dof = line_fit(x, y, s)
+    return -slope, err, sys, chi_sq, dof
 
 
 def run(size, out):
     b = box_runs(size)
     check = Check("fig10_box_temperature", TITLE, size)
     h = b["homogeneous"]
-    s, err, sys = _beta(h["Tm"], h["T"], h["T_err"], 2, 8)
-    tol = tolerance(err, sys)
-    check.rows.append(Row("slope of ln T_M(m), homogeneous (unbiased)", -s, err, 0.0, abs(s) < tol,
-                          f"+-{tol:.2g}: 4 x (replica stderr (+) systematic)"))
+    s, err, sys, _, _ = _beta(h["Tm"], h["T"], h["T_err"], 2, 8)
+    check.rows.append(judge("slope of ln T_M(m), homogeneous (unbiased)", -s, err, 0.0, systematic=sys,
+                            note="replica stderr"))
     c = b["clustered"]
-    beta, err, sys = _beta(c["Tm"], c["T_zero"], c["T_zero_err"], 3, 15)
-    tol = tolerance(err, sys)
-    check.rows.append(Row("beta, clustered (T_M about zero)", beta, err, 0.5, abs(beta - 0.5) < tol,
-                          f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"))
-    for label, T in (("about the box mean, as printed", c["T_paper"]), ("about the box mean, unbiased", c["T"])):
-        beta_b, err_b, _ = _beta(c["Tm"], T, c["T_err"], 3, 15)
-        check.rows.append(Row(f"beta, clustered ({label})", beta_b, err_b, 0.5, None,
-                              "the other reading of <v>_m (module docstring)"))
+    m = c["Tm"]
+    beta, err, sys, chi_sq, dof = _beta(m, c["T_zero"], c["T_zero_err"], 3, 15)
+    # the box-mean reading: the paper's printed T_M (stderr: "T_err") and its unbiased m/(m-1) version
+    others = []
+    for label, T, e in (("as printed", c["T_paper"], c["T_err"]),
+                        ("unbiased", c["T"], c["T_err"] * m / np.maximum(m - 1, 1))):
+        beta_b, err_b, sys_b, chi_b, dof_b = _beta(m, T, e, 3, 15)
+        others.append((label, beta_b, err_b, sys_b, float(chi2.sf(chi_b, dof_b))))
+    reading = ("matches only with T_M about zero (eq. numerica's variance); about the box mean "
+               + "; ".join(f"{lab}, beta = {bb:.3g} +- {eb:.2g}, form p = {pb:.2g}" for lab, bb, eb, _, pb in others))
+    check.rows.append(goodness_of_fit("form m^-beta, clustered, T_M about zero, 3 <= m <= 15", chi_sq, dof,
+                                      "m^-0.5 fitted", note="block errors, taken independent across m"))
+    check.rows.append(judge("beta, clustered (T_M about zero)", beta, err, 0.5, systematic=sys, note=reading))
+    for label, beta_b, err_b, sys_b, p_b in others:
+        check.rows.append(Row(f"beta, clustered (about the box mean, {label})", beta_b, err_b, 0.5, None,
+                              f"the other reading of <v>_m: {abs(beta_b - 0.5) / math.hypot(err_b, sys_b):.2g} "
+                              f"x (stderr (+) systematic {sys_b:.2g}) from 0.5; the power form: p = {p_b:.2g}",
+                              claim=False))
     check.figure = _plot(b, beta, out / "fig10_box_temperature.png")
     return check
 

@@ -15,8 +15,10 @@ TITLE = "T_g, d2 and chi against N, Bird 1D (Fig. 14)"
 
 def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, verdict=True):
     """Run each N (as a sweep); the check: the two largest N agree within 4 combined standard errors
-    (tau_c* is compared with the imposed tau_c = 0.5: paper, tau_c* >= tau_c). d2 is fitted
-    over the same stated range R in [l, 8 l] at every N."""
+    (the claim rows; with ``verdict=False`` this size judges none of them). tau_c* is
+    compared with the imposed tau_c = 0.5 in a side row (tau_c* >= tau_c: ours, which the
+    paper's reasoning supports and its sentence contradicts). d2 is fitted over the same
+    stated range R in [l, 8 l] at every N."""
     check = Check(name, title, size)
     rows = {"T_g": [], "d2": [], "collision_rate": [], "tau_c_measured": []}
     scene = bird_scene(d, Ns[0], 100.0, 0.5, 0.5, l, burn_in, duration, 100, {
@@ -30,15 +32,17 @@ def n_dependence(name, title, d, Ns, l, size, out, burn_in, duration, R_max, ver
             rows[k].append((res[k]["value"], res[k]["stderr"]))
     for k, vals in rows.items():
         for N, (v, se) in zip(Ns, vals):
-            check.rows.append(Row(f"{k} at N={N}", v, se, None, None))
+            check.rows.append(Row(f"{k} at N={N}", v, se, None, None, "listing", claim=False))
         (a, sa), (b, sb) = vals[-2], vals[-1]
         tol = 4 * math.hypot(sa, sb)
         check.rows.append(Row(f"{k}: N={Ns[-1]} minus N={Ns[-2]}", b - a, math.hypot(sa, sb),
                               "0 (N-independent)", abs(b - a) <= tol if verdict else None,
-                              f"+-{tol:.2g} (4 se)"))
+                              f"+-{tol:.2g} (4 se)" if verdict else
+                              f"these N and run lengths are too small (+-{tol:.2g}: 4 se)"))
     v, se = rows["tau_c_measured"][-1]
-    check.rows.append(Row(f"tau_c* - tau_c at N={Ns[-1]}", v - 0.5, se, ">= 0", v - 0.5 >= -4 * se,
-                          "4 se"))
+    check.rows.append(Row(f"tau_c* - tau_c at N={Ns[-1]}", v - 0.5, se, ">= 0 (ours)", v - 0.5 >= -4 * se,
+                          "not below 0 by 4 se; the paper's sentence says tau_c > tau_c*, its reasoning "
+                          "supports tau_c* >= tau_c (DESIGN.md)", claim=False))
     if not verdict:
         check.notes = ("no verdict on N-independence at this size: at these N and run lengths "
                        "the differences (finite size, settling of the clusters) still reach ~4 se; "

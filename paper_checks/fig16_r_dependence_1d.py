@@ -32,7 +32,7 @@ def r_dependence(name, title, d, N, l, rs, size, out, burn_in, duration, R_max):
             vals[k].append((res[k]["value"], res[k]["stderr"]))
     for k in keys:
         for r, (v, se) in zip(rs, vals[k]):
-            check.rows.append(Row(f"{k} at r={r}", v, se, None, None))
+            check.rows.append(Row(f"{k} at r={r}", v, se, None, None, "listing", claim=False))
     lo, hi = 0, len(rs) - 1
     for k, words in (("tau_c_measured", "tau_c* - tau_c smaller at small r"),
                      ("T_g", "T_g lower at small r"), ("d2", "d2 lower at small r")):

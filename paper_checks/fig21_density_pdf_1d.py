@@ -42,7 +42,7 @@ from granukin.langevin.observables import granular_temperature
 from granukin.langevin.plotting import save, subplots
 from granukin.scenes.progress import silent
 
-from . import Check, Row
+from . import P_MIN, Check, K, Row, goodness_of_fit, judge
 
 TITLE = "Density distribution f_M(m), Bird 1D (Fig. 21)"
 
@@ -150,32 +150,30 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
     f = obs["density_pdf"]
     m5 = max(3, int(math.ceil(3 * N / M)))
     tail = float(f["f"][f["m"] >= m5].sum())
+    se_tail = float(f["stderr"][f["m"] >= m5].sum())       # a bound: no assumption on correlations
     ref = float(f["binomial"][f["m"] >= m5].sum())
     check.rows.append(Row(f"P(m >= {m5}) clustered / homogeneous law", tail / max(ref, 1e-300), None,
-                          ">> 1 (clusters)", tail > 10 * ref, "> 10"))
+                          ">> 1 (clusters)", tail - ref > K * se_tail,
+                          f"P(m >= {m5}) = {tail:.3g} above the law's {ref:.2g} by {K} x (bound {se_tail:.2g} "
+                          f"of its stderr)", claim=False))
     if d == 1:
         S_f, S_C, se_f, se_C = pair_identity(f, obs["correlation_integral"], N, M, L)
         tol = 4 * math.hypot(se_f, se_C) / S_C
         check.rows.append(Row("sum m(m-1) f_M / ((N(N-1)/M) Cbar(w)), clustered", S_f / S_C, None,
                               "1 (exact identity)", abs(S_f / S_C - 1) < tol,
-                              f"+-{tol:.2g}: 4 x bounds of the standard errors"))
+                              f"+-{tol:.2g}: 4 x bounds of the standard errors", claim=False))
     seen = f["f"] * f["M"] * samples
     sel = (f["m"] >= 1) & (seen >= MIN_BOXES) & (f["stderr"] > 0)
     m_fit, f_fit, se_fit = f["m"][sel].astype(float), f["f"][sel], f["stderr"][sel]
     (beta, alpha), (sb, sa), chi_sq, dof = fit_power_exp(m_fit, f_fit, se_fit)
     span = f"m = 1..{int(m_fit[-1])}"
-    if dof >= 1:
-        p = float(chi2.sf(chi_sq, dof))
-        check.rows.append(Row(f"chi2/dof of m^-beta e^-alpha m, {span}", chi_sq / dof, None,
-                              "the paper's form", p > 1e-3 if fit_why is None else None,
-                              f"p = {p:.2g} > 1e-3 (block errors)" if fit_why is None else
-                              f"p = {p:.2g}; {fit_why}"))
-        if fit_why is None and p <= 1e-3:
-            notes.append(f"finding: at this precision f_M is not exactly of the paper's form "
-                         f"(chi2/dof = {chi_sq / dof:.3g} over {span}, p = {p:.2g})")
-    else:
-        check.rows.append(Row("chi2/dof of m^-beta e^-alpha m", float("nan"), None, "the paper's form",
-                              None, f"{m_fit.size} values of m seen >= {MIN_BOXES} times: no dof"))
+    p = float(chi2.sf(chi_sq, dof)) if dof >= 1 else float("nan")
+    check.rows.append(goodness_of_fit(f"form m^-beta e^-alpha m, {span}", chi_sq, dof, "the paper's form",
+                                      why_not=fit_why, note="block errors, taken independent across m"
+                                      if dof >= 1 else f"{m_fit.size} values of m seen >= {MIN_BOXES} times"))
+    if fit_why is None and dof >= 1 and p <= P_MIN:
+        notes.append(f"finding: f_M is not of the paper's form (chi2/dof = {chi_sq / dof:.3g} over "
+                     f"{span}, p = {p:.2g})")
     # fit-range systematic: the largest change of the exponents when the range loses m = 1
     # or its upper third (each variant keeps >= 4 values of m for the 3 parameters)
     top = int(math.ceil(2 * m_fit.size / 3))
@@ -185,18 +183,14 @@ def density_check(name, title, d, N, tau_c, l, M, paper_fit, size, out, burn_in,
     for k, (sym, value, se, paper) in enumerate((("beta", beta, sb, paper_fit[0]),
                                                  ("alpha", alpha, sa, paper_fit[1]))):
         sys = max(abs(v[k] - value) for v in variants) if variants else 0.0
-        tol = 4 * math.hypot(se, sys)
-        spread = (f"4 x (stderr (+) fit-range systematic {sys:.2g})" if variants else
-                  "4 x stderr (too few m for a fit-range systematic)")
-        agrees = abs(value - paper) < tol
-        if not agrees:
+        row = judge(f"{sym} of m^-beta e^-alpha m, tau={tau}, r={r}", float(value), float(se), paper,
+                    systematic=sys if variants else None, why_not=fit_why, form_p=p if dof >= 1 else None,
+                    note=span if variants else f"{span}; too few m for a fit-range systematic")
+        if abs(value - paper) > K * math.hypot(se, sys):
             differ.append(f"{sym} = {value:.3g} +- {se:.2g}" + (f" (systematic {sys:.2g})" if variants else "")
                           + f" against {paper}")
-        check.rows.append(Row(f"{sym} of m^-beta e^-alpha m, tau={tau}, r={r}", float(value), float(se),
-                              paper, agrees if fit_why is None else None,
-                              f"+-{tol:.2g}: {spread}, {span}" if fit_why is None else
-                              f"{fit_why} (+-{tol:.2g}: {spread})"))
-    if differ:
+        check.rows.append(row)
+    if differ and fit_why is None:
         notes.append("finding: our f_M(m) is m^-beta exp(-alpha m) with " + "; ".join(differ)
                      + f" (the paper's fit states no error or range; ours over {span})")
     if d == 1:

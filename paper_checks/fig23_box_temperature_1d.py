@@ -19,24 +19,26 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from scipy.stats import chi2
 
 from granukin.langevin.plotting import save, subplots
 
-from . import Check, Row
-from ._ring import slope_with_systematic, tolerance
+from . import Check, K, Row, goodness_of_fit, judge
+from ._ring import line_fit, slope_with_systematic
 from .fig21_density_pdf_1d import MIN_BOXES, QUICK_TRANSIENT, box_runs
 
 TITLE = "Box temperature T_M(m), Bird 1D (Fig. 23)"
 
 
 def log_slope(m, T, se):
-    """``(slope, stderr, systematic)`` of log T against log m (weights from se), the
-    systematic half the difference of the slopes over the lower and upper halves of m;
+    """``(slope, stderr, systematic, chi2, dof)`` of log T against log m (weights from se),
+    the systematic half the difference of the slopes over the lower and upper halves of m;
     NaN where fewer than 3 points."""
     sel = np.isfinite(T) & np.isfinite(se) & (se > 0) & (T > 0)
     if sel.sum() < 3:
-        return float("nan"), float("nan"), float("nan")
-    return slope_with_systematic(np.log(m[sel]), np.log(T[sel]), se[sel] / T[sel])
+        return float("nan"), float("nan"), float("nan"), float("nan"), 0
+    x, y, e = np.log(m[sel]), np.log(T[sel]), se[sel] / T[sel]
+    return (*slope_with_systematic(x, y, e), *line_fit(x, y, e)[2:])
 
 
 def temperature_check(name, title, d, N, tau_c, l, M, gamma_paper, size, out, burn_in, duration,
@@ -70,26 +72,31 @@ def temperature_check(name, title, d, N, tau_c, l, M, gamma_paper, size, out, bu
                                       "0 (T_M = T_g: constant)", bool(z.max() < 4) if z.size else None,
                                       f"< 4 over {z.size} values of m" if z.size else "no m seen enough"))
         else:
-            s, err, sys = log_slope(m[enough], T0, se0)
-            tol = tolerance(err, sys) if math.isfinite(s) else float("nan")
-            check.rows.append(Row(f"slope of log T_M about zero, m = 1..{int(m[enough][-1])}, tau={tau}, r={r}",
-                                  s, err, -gamma_paper,
-                                  abs(s + gamma_paper) < tol if math.isfinite(s) and fit_why is None
-                                  else None,
-                                  "fewer than 3 values of m" if not math.isfinite(s) else
-                                  f"+-{tol:.2g}: 4 x (stderr (+) fit-range systematic {sys:.2g})"
-                                  if fit_why is None else
-                                  f"{fit_why} (+-{tol:.2g}: 4 x (stderr (+) systematic {sys:.2g}))"))
-            sb, errb, sysb = log_slope(m[two], Tb, seb)
+            s, err, sys, chi_sq, dof = log_slope(m[enough], T0, se0)
+            sb, errb, sysb, chib, dofb = log_slope(m[two], Tb, seb)
+            pb = float(chi2.sf(chib, dofb)) if dofb >= 1 else float("nan")
+            span = f"m = 1..{int(m[enough][-1])}"
+            check.rows.append(goodness_of_fit(f"form m^-gamma, T_M about zero, {span}, tau={tau}, r={r}",
+                                              chi_sq, dof, f"~ m^-{gamma_paper}", why_not=fit_why,
+                                              note="block errors, taken independent across m"))
+            p = float(chi2.sf(chi_sq, dof)) if dof >= 1 else None
+            reading = (f"matches only with T_M about zero (eq. numerica's variance); about the box mean "
+                       f"(the formula as printed, x m/(m-1)) the slope is {sb:.2g} +- {errb:.2g}, "
+                       f"{abs(sb + gamma_paper) / math.hypot(errb, sysb):.2g} x (stderr (+) systematic "
+                       f"{sysb:.2g}) from -{gamma_paper}, form p = {pb:.2g}")
+            check.rows.append(judge(f"slope of log T_M about zero, {span}, tau={tau}, r={r}", s, err,
+                                    -gamma_paper, systematic=sys, why_not=fit_why, form_p=p,
+                                    note=reading if fit_why is None else ""))
             check.rows.append(Row(f"slope of log T_M about the box mean x m/(m-1), tau={tau}, r={r}",
                                   sb, errb, -gamma_paper, None,
                                   f"the paper's formula read literally (fit-range systematic "
-                                  f"{sysb:.2g}); eq. (numerica) needs the variance about zero"))
+                                  f"{sysb:.2g}, form p = {pb:.2g}); eq. (numerica) needs the variance "
+                                  f"about zero", claim=False))
             if math.isfinite(s):
                 c = np.exp(np.mean(np.log(T0) + gamma_paper * np.log(m[enough])))
                 ax.plot(m[enough], c * m[enough] ** -gamma_paper, "k--", lw=0.8,
                         label=f"paper m^-{gamma_paper}")
-            if math.isfinite(sb) and abs(sb + gamma_paper) > tolerance(errb, sysb):
+            if math.isfinite(sb) and abs(sb + gamma_paper) > K * math.hypot(errb, sysb):
                 check.notes += (f". Finding: about the box mean T_M(m) is not m^-{gamma_paper} "
                                 f"(slope {sb:.2f} +- {errb:.2g}, systematic {sysb:.2g}): the boxes "
                                 f"sample the inside of clusters, whose spread does not depend on m")

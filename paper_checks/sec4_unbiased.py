@@ -34,7 +34,7 @@ def run(size, out):
         a = boxes.gillespie.agreement(sim, fin.P, avg)
         check.rows.append(Row(f"Gillespie vs finite law (per {avg}): max |z|", a["max_z"], None, "0",
                               a["passed"], f"< {a['threshold']:.2f} (t_15, p=0.001 Bonferroni over "
-                              f"{a['bins']} bins)"))
+                              f"{a['bins']} bins)", claim=False))
     fin = boxes.product_law("unbiased", N, M)
     ax.semilogy(fin.m[fin.P > 1e-12], fin.P[fin.P > 1e-12], "g-.", lw=1, label=f"finite law, M={M}")
     d = symbolic.unbiased()
