@@ -8,6 +8,10 @@ probability ``1/c[k]``. The tree holds every box but the designated one (``_sums
 pair is drawn as designated -> other, other -> designated or other -> other by their
 weights, so the self-pairs of a box holding most of the weight are never proposed.
 
+The same kernel runs the paper's chain (section IV, ``process = "paper"``): the departure
+box drawn by W_out alone (designated or from the tree), then the landing box among the
+other boxes by W_in, redrawn (the landing only) where it is the departure box.
+
 Cost: O(log k_max) per hop, k_max the largest occupancy (two tree descents and two update
 paths); about 2.1 uniforms a hop; memory O(N) in the tree and the rate tables.
 """
@@ -36,9 +40,10 @@ def refresh(c, tree, cap, kmax, kb, wt):
     return rest_sums(c, kmax, kb, wt)
 
 
-#: The state of :func:`hop_chunk` besides the common one: the tree and ``down`` (the
-#: designated box's rule, ``_sums.designate``).
-Tree = namedtuple("Tree", "tree down")
+#: The state of :func:`hop_chunk` besides the common one: the tree, ``down`` (the
+#: designated box's rule, ``_sums.designate``) and ``paper`` (the chain: True for the
+#: paper's, departure by W_out and landing among the others by W_in; False for the pairs').
+Tree = namedtuple("Tree", "tree down paper")
 
 
 @njit(cache=True)
@@ -60,7 +65,7 @@ def hop_chunk(run, rates, tree_state, hops, rs):
     """
     c, acc, clock, state = run
     wt, e_tab, pin_tab, pout_tab, p_e, p_in, p_out, use_mu = rates
-    tree, down = tree_state
+    tree, down, paper = tree_state
     cap = state[0]
     kmax = state[1]
     kb = state[2]
@@ -83,27 +88,54 @@ def hop_chunk(run, rates, tree_state, hops, rs):
         wA = ob * Lp
         wAB = wA + Ro * a_in * ib
         wall = wAB + Ro * Lp
-        while True:  # pair (departure class k, landing class l), rejecting i == j
-            u = uniform(rs) * wall
-            if u < wA:
+        if paper:  # the paper's chain: the departure box by W_out alone, then the landing
+            # box among the other boxes by W_in (the designated box departs with ob/(ob + Ro))
+            mine = uniform(rs) * (ob + Ro) < ob
+            if mine:
                 k = kb
             else:
-                k = find(tree, cap, 0, uniform(rs) * tree[cap, 0])
-                if k > nmax or c[k] - (1 if k == kb else 0) <= 0:
+                while True:
+                    k = find(tree, cap, 0, uniform(rs) * tree[cap, 0])
+                    if k <= nmax and c[k] - (1 if k == kb else 0) > 0:
+                        break
+            w_big = 0.0 if mine else a_in * ib
+            while True:  # redrawn where it lands on the departure box itself
+                x = uniform(rs) * (w_big + w_empty + w_occ)
+                if x < w_big:
+                    l = kb
+                    break
+                x -= w_big
+                if x < w_empty:
+                    l = 0
+                    break
+                l = find(tree, cap, 1, (x - w_empty) / w_occ * tree[cap, 1])
+                if l > nmax or c[l] - (1 if l == kb else 0) <= 0:
                     continue
-            if wA <= u < wAB:
-                l = kb
+                if not mine and l == k and uniform(rs) * (c[k] - (1 if k == kb else 0)) < 1.0:
+                    continue
                 break
-            x = uniform(rs) * (w_empty + w_occ)
-            if x < w_empty:
-                l = 0
+        else:
+            while True:  # pair (departure class k, landing class l), rejecting i == j
+                u = uniform(rs) * wall
+                if u < wA:
+                    k = kb
+                else:
+                    k = find(tree, cap, 0, uniform(rs) * tree[cap, 0])
+                    if k > nmax or c[k] - (1 if k == kb else 0) <= 0:
+                        continue
+                if wA <= u < wAB:
+                    l = kb
+                    break
+                x = uniform(rs) * (w_empty + w_occ)
+                if x < w_empty:
+                    l = 0
+                    break
+                l = find(tree, cap, 1, (x - w_empty) / w_occ * tree[cap, 1])
+                if l > nmax or c[l] - (1 if l == kb else 0) <= 0:
+                    continue
+                if u >= wAB and l == k and uniform(rs) * (c[k] - (1 if k == kb else 0)) < 1.0:
+                    continue
                 break
-            l = find(tree, cap, 1, (x - w_empty) / w_occ * tree[cap, 1])
-            if l > nmax or c[l] - (1 if l == kb else 0) <= 0:
-                continue
-            if u >= wAB and l == k and uniform(rs) * (c[k] - (1 if k == kb else 0)) < 1.0:
-                continue
-            break
         H += 1.0
         T, Tl = tick(T, Tl, 1.0 / lam)
         if l == k - 1:  # a k-box became a (k-1)-box and a (k-1)-box a k-box: c unchanged
@@ -147,8 +179,9 @@ class Fenwick(Sampler):
 
     name = "fenwick"
 
-    def __init__(self, sr, N: int, M: int, n: np.ndarray):
+    def __init__(self, sr, N: int, M: int, n: np.ndarray, paper: bool = False):
         super().__init__(sr, N, M, n)
+        self.paper = bool(paper)
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         self.tree = np.zeros((self.capmax + 1, 2))
 
@@ -160,7 +193,7 @@ class Fenwick(Sampler):
         return refresh(self.c, self.tree, cap, kmax, kb, self.wt)
 
     def _run(self, hops: int, rs: np.ndarray) -> int:
-        return hop_chunk(self.run, self.rates, Tree(self.tree, self.down), hops, rs)
+        return hop_chunk(self.run, self.rates, Tree(self.tree, self.down, self.paper), hops, rs)
 
     def check(self):
         """The common checks, the designated box in the top class (the lowest occupied one

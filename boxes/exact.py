@@ -214,7 +214,7 @@ def _gth(R: np.ndarray) -> np.ndarray:
 
 
 def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None = None,
-               max_states: int = 200_000) -> Law:
+               max_states: int = 200_000, process: str = "pairs") -> Law:
     """Exact f_M(m) of the finite system by enumerating its Markov chain.
 
     The state is the occupancy histogram ``c`` (boxes are exchangeable); a hop from a box
@@ -226,9 +226,19 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
     to ``GTH_STATES`` states, to a relative error of round-off in every entry (the hop law
     multiplies the smallest by the largest Lambda), above by sparse LU (each entry to
     round-off of the largest).
+
+    ``process = "paper"`` is the paper's chain (``gillespie.PROCESSES``), one hop a step: a
+    departure from class k with probability ``c_k W_out(k) / S_out``, a landing on one of the
+    other boxes, of class l, with ``(c_l - [k == l]) W_in(l) / (S_in - W_in(k))`` (S the sums
+    over all boxes). Its stationary vector is the per-step law: ``average = "hop"`` only.
     """
     if average not in ("time", "hop"):
         raise ParameterError(f"average = {average!r}: must be 'time' or 'hop'")
+    if process not in ("pairs", "paper"):
+        raise ParameterError(f"process = {process!r}: must be 'pairs' or 'paper'")
+    paper = process == "paper"
+    if paper and average != "hop":
+        raise ParameterError("average = 'time': the paper's chain has no clock but its steps; use 'hop'")
     model = make(rates, beta).bind(N, M)
     count = _count_partitions(N, M)
     if count > max_states:
@@ -249,10 +259,13 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
         win = model.w_in(kk, P0, mu, N, M)
         wout = model.w_out(kk, P0, mu, N, M)
         occupied = np.flatnonzero(c)
+        s_out, s_in = float(c @ wout), float(c @ win)
         for k in occupied[occupied >= 1]:
             for l in occupied:
                 pairs = c[k] * (c[l] - (k == l))
                 rate = pairs * wout[k] * win[l]
+                if paper and rate > 0:   # a step's probability (rate > 0: s_in > win[k])
+                    rate /= s_out * (s_in - win[k])
                 if rate <= 0:
                     continue
                 d = c.copy()
@@ -274,7 +287,7 @@ def finite_law(rates, N: int, M: int, average: str = "time", beta: float | None 
         b = np.zeros(n)
         b[0] = 1.0
         pi = splinalg.spsolve(A.tocsc(), b)
-    if average == "hop":
+    if average == "hop" and not paper:   # (the paper's chain: pi is already per step)
         pi = pi * out_rate if n > 1 else pi
     pi = pi / pi.sum()
     f = np.sum(pi[:, None] * np.array(states, dtype=float), axis=0) / M

@@ -103,7 +103,9 @@ class GillespieResult:
     errors over the chunks (NaN where a chunk is shorter than N hops: see :func:`simulate`);
     ``chunk_hop``, ``chunk_time``: per-chunk averages (rows);
     ``P0_trace``: P0 at the end of each chunk; ``snapshots``: occupancy histograms
-    ``c[k]`` (boxes holding k) at chunk ends, when asked; ``time``: elapsed mean time.
+    ``c[k]`` (boxes holding k) at chunk ends, when asked; ``time``: elapsed mean time;
+    ``process``: the chain (:data:`PROCESSES`; the paper's has no clock but its steps, so
+    its time averages are not defined).
     """
 
     N: int
@@ -119,11 +121,15 @@ class GillespieResult:
     P0_trace: np.ndarray
     time: float
     snapshots: list = field(default_factory=list)
+    process: str = "pairs"
 
     def f(self, average: str = "hop") -> tuple[np.ndarray, np.ndarray]:
         """``(f_M, stderr)`` for ``average = "hop" | "time"``."""
         if average == "hop":
             return self.f_hop, self.stderr_hop
+        if average == "time" and self.process == "paper":
+            raise ParameterError("average = 'time': the paper's chain has no clock but its steps; "
+                                 "use average = 'hop'")
         if average == "time":
             return self.f_time, self.stderr_time
         raise ParameterError(f"average = {average!r}: must be 'hop' or 'time'")
@@ -146,6 +152,10 @@ def _placement(N: int, M: int, rng: np.random.Generator) -> np.ndarray:
 
 
 SAMPLERS = ("auto", "slots", "bands", "fenwick")
+#: the two chains (section IV): "pairs", rate W_out(n_i) W_in(n_j) for each ordered pair
+#: i != j, in continuous time; "paper", the paper's words, one hop a step with the departure
+#: box drawn by W_out and the landing box among the others by W_in
+PROCESSES = ("pairs", "paper")
 KINDS = {kind.name: kind for kind in (Slots, Bands, Fenwick)}
 
 
@@ -214,14 +224,17 @@ class Hopper:
     """
 
     def __init__(self, model: RateModel, N: int, M: int, n: np.ndarray,
-                 rng: np.random.Generator, sampler: str = "auto"):
+                 rng: np.random.Generator, sampler: str = "auto", process: str = "pairs"):
         self.model, self.N, self.M = model, N, M
         # the kernels' own generator (_rng.uniform), seeded from the run's stream
         self.rs = rng.integers(0, 2 ** 64, size=4, dtype=np.uint64, endpoint=False)
         if not self.rs.any():
             self.rs[0] = 1
         sr = separable(model, N, M)
-        self.sampler = KINDS[sampler_for(sr, sampler)](sr, N, M, n)
+        if process == "paper":  # the Fenwick kernel draws the paper's chain too
+            self.sampler = Fenwick(sr, N, M, n, paper=True)
+        else:
+            self.sampler = KINDS[sampler_for(sr, sampler)](sr, N, M, n)
         self.c = self.sampler.c
 
     @property
@@ -252,7 +265,7 @@ SLICE = 1 << 22
 def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
              burn_in: int | None = None, chunks: int = 64, snapshots: bool = False,
              rng: np.random.Generator | int | None = None, progress=None,
-             sampler: str = "auto") -> GillespieResult:
+             sampler: str = "auto", process: str = "pairs") -> GillespieResult:
     """Simulate ``hops`` hops of N particles in M boxes and average f_M(m).
 
     Parameters
@@ -287,6 +300,13 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         for any separable rates; ``"fenwick"`` keeps only the occupancy histogram and draws
         in O(log k_max), k_max the largest occupancy, for any separable rates. All are
         exact, and independent of M; ``"auto"`` picks the fastest as measured.
+    process : {"pairs", "paper"}
+        The chain (:data:`PROCESSES`): ``"pairs"``, each ordered pair of boxes i != j at rate
+        W_out(n_i) W_in(n_j) (averages per hop and per unit time); ``"paper"``, section IV's
+        words: each step one particle leaves a box drawn by W_out and lands in one of the
+        other boxes drawn by W_in, all rates at the current state (averages per step, the
+        ``"hop"`` ones; run by the Fenwick sampler, ``sampler`` "auto" or "fenwick"). The
+        two coincide in the mean field (M -> infinity), not at finite M.
     """
     for name, val, low in (("N", N, 1), ("M", M, 1), ("hops", hops, 1), ("chunks", chunks, 1)):
         if not isinstance(val, (int, np.integer)) or val < low:
@@ -299,6 +319,10 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         raise ParameterError(f"hops = {hops}: must be >= chunks = {chunks}")
     if sampler not in SAMPLERS:
         raise ParameterError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
+    if process not in PROCESSES:
+        raise ParameterError(f"process = {process!r}: must be one of {', '.join(PROCESSES)}")
+    if process == "paper" and sampler not in ("auto", "fenwick"):
+        raise ParameterError(f"sampler = {sampler!r}: the paper's chain runs on 'fenwick' (or 'auto')")
     model = make(rates, beta).bind(N, M)
     rng = generator(rng)
     m = np.arange(N + 1)
@@ -309,8 +333,8 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         z = np.zeros(N + 1)
         rows = np.tile(f, (chunks, 1))
         return GillespieResult(N, M, 0, m, f, f.copy(), z, z.copy(), rows, rows.copy(),
-                               np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [])
-    run = Hopper(model, N, M, n, rng, sampler)
+                               np.full(chunks, c[0] / M), 0.0, [c.copy()] if snapshots else [], process)
+    run = Hopper(model, N, M, n, rng, sampler, process)
     c = run.c
     n_burn = int(burn_in)
     if progress is not None:
@@ -355,7 +379,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
             break
     if not rows_h:   # interrupted in the burn-in, or at its very end: nothing measured
         nan, empty = np.full(N + 1, np.nan), np.zeros((0, N + 1))
-        return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0)
+        return GillespieResult(N, M, 0, m, nan, nan, nan, nan, empty, empty, np.zeros(0), 0.0, [], process)
     width = max(r.size for r in rows_h)
     rows_h = np.array([np.pad(r, (0, width - r.size)) for r in rows_h])
     rows_t = np.array([np.pad(r, (0, width - r.size)) for r in rows_t])
@@ -367,7 +391,7 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
     if per < N:     # correlated chunks: the error is unknown (simulate's docstring)
         se_h, se_t = np.full(N + 1, np.nan), np.full(N + 1, np.nan)
     return GillespieResult(N, M, int(h.sum()), m, f_h, f_t, se_h, se_t, rows_h, rows_t,
-                           np.array(trace), float(w.sum()), snaps)
+                           np.array(trace), float(w.sum()), snaps, process)
 
 
 def agreement(result: GillespieResult, P, average: str = "hop", p: float = 0.001) -> dict:

@@ -23,7 +23,7 @@ from granukin.langevin.rng import generator
 
 from . import exact, master
 from .fit import fit
-from .gillespie import SAMPLERS, sampler_for, separable, simulate
+from .gillespie import PROCESSES, SAMPLERS, sampler_for, separable, simulate
 from .rates import RateError, make
 
 
@@ -47,6 +47,10 @@ PARAMS = {
     "rates": Param((str, dict), "biased", check=_rates_check,
                    doc="rate model: unbiased, biased, power, or { W_in, W_out } expressions in m, P0, N, M"),
     "beta": Param(float, 0.5, low=0.0, doc="exponent of the power model's rates m^beta"),
+    "process": Param(str, "pairs", choices=PROCESSES,
+                     doc="the chain: 'pairs', rate W_out(n_i) W_in(n_j) for each ordered pair i != j; "
+                         "'paper', section IV's words, one hop a step, the departure box by W_out, the "
+                         "landing box among the others by W_in (per-step averages only)"),
     "sampler": Param(str, "auto", choices=SAMPLERS,
                      doc="gillespie: 'slots' O(1) per hop (W_out, W_in = g m^beta with "
                          "0 <= beta <= 1), 'bands' O(1) and 'fenwick' O(log k_max) for any "
@@ -100,9 +104,19 @@ class Process:
         """The Gillespie sampler ``run`` uses (``params.sampler``, or the one ``auto`` picks);
         a ParameterError if these rates cannot use the one asked for."""
         try:
+            if self.params["process"] == "paper":
+                if self.params["sampler"] not in ("auto", "fenwick"):
+                    raise ValueError(f"sampler = {self.params['sampler']!r}: the paper's chain runs on "
+                                     "'fenwick' (or 'auto')")
+                return "fenwick"
             return sampler_for(separable(self.model, self.N, self.M), self.params["sampler"])
         except ValueError as err:
             raise ParameterError(f"params: {err}") from None
+
+    def _per_step(self, average):
+        if average == "time" and self.params["process"] == "paper":
+            raise ParameterError("average = 'time': the paper's chain (process = 'paper') has no clock "
+                                 "but its steps; use average = 'hop'")
 
     def run(self, observe, *, hops: int, burn_in: int | None = None, average: str = "hop",
             chunks: int = 64, progress=None) -> Results:
@@ -114,8 +128,10 @@ class Process:
                            {k: RUN[k] for k in ("hops", "burn_in", "average")})
         obs = measure.options(OBSERVABLES, observe, "Process")
         self.sampler()
+        self._per_step(t["average"])
         res = simulate(self.model, self.N, self.M, t["hops"], burn_in=t["burn_in"], chunks=chunks,
-                       rng=self.rng, progress=progress, sampler=self.params["sampler"])
+                       rng=self.rng, progress=progress, sampler=self.params["sampler"],
+                       process=self.params["process"])
         P, se = res.f(t["average"])
         warnings = []
         if res.hops and np.isnan(se).all():
@@ -134,13 +150,15 @@ class Process:
             average: str = "hop", progress=None) -> Results:
         """The stationary law without sampling: ``method = "exact"`` (``law = "mean_field"``:
         detailed balance as M -> infinity; ``"finite"``: the finite system's law, by product
-        measure or enumeration) or ``"master"`` (the mean-field master equation, solved for
-        dP/dt = 0, or integrated from Poisson to ``t_max`` hops per box when > 0)."""
+        measure or enumeration, the paper's chain by enumeration) or ``"master"`` (the
+        mean-field master equation, solved for dP/dt = 0, or integrated from Poisson to
+        ``t_max`` hops per box when > 0). The mean-field laws are those of both chains."""
         if method not in ("exact", "master"):
             raise ParameterError(f"method = {method!r}: must be 'exact' or 'master' (run() simulates)")
         t = validate_table("law", {"law": law, "t_max": t_max, "average": average},
                            {k: RUN[k] for k in ("law", "t_max", "average")})
         obs = measure.options(OBSERVABLES, observe, "Process")
+        self._per_step(t["average"])
         N, M, beta, rates = self.N, self.M, self.params["beta"], self.params["rates"]
         if progress is not None:
             progress.total, progress.label = 1.0, f"boxes {method} N={N} M={M}"
@@ -154,9 +172,12 @@ class Process:
             else:
                 P = master.stationary(rates, N, M, beta=beta)[0]
         elif t["law"] == "finite":
-            finite = exact.finite_law if (self.model.uses_P0 or self.model.mu_beta is not None) else exact.product_law
+            paper = self.params["process"] == "paper"   # no product measure: enumerated
             try:
-                P = finite(self.model, N, M, average=t["average"]).P
+                if paper or self.model.uses_P0 or self.model.mu_beta is not None:
+                    P = exact.finite_law(self.model, N, M, average=t["average"], process=self.params["process"]).P
+                else:
+                    P = exact.product_law(self.model, N, M, average=t["average"]).P
             except ValueError as err:   # too many states to enumerate
                 raise ParameterError(f"law = 'finite': {err}") from None
         else:

@@ -61,7 +61,7 @@ samples) 41 s.
 Measured at full size (tau = 0.1, 1, 10, 100): ring T_g = 0.9676(33), 0.7852(26),
 0.3728(26), 0.1175(13); mean-field law 0.9644(3), 0.7428(13), 0.2643(34), 0.0428(9), i.e.
 -0.3 %, -5.4 %, -29 %, -64 %; kappa = 0.850(10), 0.797(7), 0.609(12), 0.336(8); particles
-against the scheme's exact variance +1.5, -0.7, +1.5, +2.3 stderr. The chaos estimate holds
+against the scheme's exact variance -0.03, +0.89, -0.73, -2.58 stderr. The chaos estimate holds
 only where the bath keeps the gas near T_F; already at tau = 0.1 the colliding pairs carry
 85 % of the chaos value of u^2 (neighbouring rods' velocities are correlated in 1D).
 
@@ -78,11 +78,8 @@ from pathlib import Path
 import numpy as np
 
 import granukin.meanfield as mf
-from granukin.langevin import Ring
-from granukin.langevin import observables as O
-from granukin.langevin.driver import simulate
+from granukin.langevin import Ring, measure
 from granukin.langevin.plotting import save, subplots
-from granukin.langevin.stats import scalar
 
 R, T_F, N_RING, TC = 0.7, 1.0, 200, 1e-5
 TAUS = (0.1, 1.0, 10.0, 100.0)
@@ -100,10 +97,9 @@ def measure_ring(tau: float, scale: float, seed: int) -> dict:
     at least 200, times ``scale``)."""
     sim = Ring(N=N_RING, L=float(N_RING), tau=tau, T_F=T_F, r=R, dt=ring_dt(tau), tc=TC, rng=seed)
     duration = scale * max(200.0, 20.0 * tau)
-    obs = {"T_g": O.granular_temperature(), "chi": O.collision_rate(), "W": O.dissipated_power()}
-    return simulate(sim, obs.values(), burn_in=max(20.0, 5.0 * tau), duration=duration,
-                    sample_every=duration / 1000,
-                    results=lambda: {k: o.result() for k, o in obs.items()})
+    res = measure.run(sim, ["T_g", "collision_rate", "W"], burn_in=max(20.0, 5.0 * tau),
+                      duration=duration, sample_every=duration / 1000)
+    return {"T_g": res["T_g"], "chi": res["collision_rate"], "W": res["W"]}
 
 
 def matching_gamma(chi: float, r: float) -> float:
@@ -112,17 +108,14 @@ def matching_gamma(chi: float, r: float) -> float:
 
 
 def measure_particles(gamma: float, tau: float, n: int, samples: int, seed: int) -> dict:
-    """Stationary <v^2> of the mean-field particles for g = -gamma u (block errors)."""
+    """Stationary <v^2> of the mean-field particles for g = -gamma u (block errors), from the
+    bath's Gaussian after 5 relaxation times 1/(1/tau + gamma), sampled every half of one."""
     rate = 1.0 / tau + gamma                       # relaxation rate of the deviations
     h = min(0.01, tau / 20, 0.05 / gamma)
-    every = max(1, round(0.5 / (rate * h)))        # samples half a relaxation time apart
-    stepper = mf.Stepper(mf.make("linear", gamma=gamma), h=h, tau=tau, T_F=T_F)
-    g = np.random.default_rng(seed)
-    v = g.standard_normal(n) * math.sqrt(T_F / (1.0 + gamma * tau))
-    T = []
-    mf.simulate(v, stepper, g, burn_in_steps=max(every, round(5.0 / (rate * h))),
-                n_samples=samples, every=every, on_sample=lambda v: T.append(float(np.mean(v * v))))
-    out = scalar(T)
+    every = h * max(1, round(0.5 / (rate * h)))
+    sim = mf.Particles(N=n, tau=tau, T_F=T_F, dt=h, g="linear", gamma=gamma, rng=seed)
+    out = dict(measure.run(sim, ["T_g"], burn_in=max(every, 5.0 / rate), duration=samples * every,
+                           sample_every=every)["T_g"])
     out["h"] = h
     out["scheme"] = mf.linear_stationary_variance(gamma, h, tau, T_F, n)
     return out

@@ -5,6 +5,7 @@
     N = 300
     M = 100
     rates = "biased"        # "unbiased" | "biased" | "power" | { W_in = "...", W_out = "..." }
+    process = "pairs"       # "pairs" | "paper" (section IV's words: one hop a step)
     method = "gillespie"    # "gillespie" | "master" | "exact"
     hops = 10000000
     burn_in = 1000000       # hops discarded (default hops/10)
@@ -16,10 +17,14 @@
     alpha = true
 
 The model takes no [time] table: its clock is the hop count. ``gillespie`` runs ``hops``
-hops after ``burn_in`` discarded ones (default hops/10); ``master`` solves dP/dt = 0 directly, or integrates the ODE from
-Poisson(lambda) up to ``t_max`` hops per box when ``t_max > 0``; ``exact`` gives the
-mean-field law by detailed balance (``law = "mean_field"``) or the finite system's law
-(``law = "finite"``: product measure for state-independent rates, enumeration otherwise).
+hops after ``burn_in`` discarded ones (default hops/10); ``master`` solves dP/dt = 0
+directly, or integrates the ODE from Poisson(lambda) up to ``t_max`` hops per box when
+``t_max > 0``; ``exact`` gives the mean-field law by detailed balance (``law =
+"mean_field"``) or the finite system's law (``law = "finite"``: product measure for
+state-independent rates, enumeration otherwise). ``process`` picks the chain
+(:class:`granukin.boxes.Process`): ``pairs`` (rate W_out(n_i) W_in(n_j) for each ordered
+pair of boxes) or ``paper`` (each step a departure box by W_out, a landing box among the
+others by W_in); they share their mean-field laws, not their finite ones.
 """
 from __future__ import annotations
 
@@ -28,7 +33,7 @@ from granukin.langevin.params import ParameterError
 from granukin.scenes.scene import Model
 from granukin.scenes.spec import Budget, Param, SceneError
 
-PARAMS = {**{k: process.PARAMS[k] for k in ("N", "M", "rates", "beta")},
+PARAMS = {**{k: process.PARAMS[k] for k in ("N", "M", "rates", "beta", "process")},
           "method": Param(str, "exact", choices=("gillespie", "master", "exact"), doc="how the law is found"),
           **process.RUN, "sampler": process.PARAMS["sampler"]}
 
