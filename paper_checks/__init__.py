@@ -143,12 +143,6 @@ class Check:
     def failed(self) -> bool:
         return self.verdict == FAILED
 
-    @property
-    def passed(self) -> bool:
-        """True unless a row disagrees, so also for a check that judges nothing at this
-        size: read :attr:`verdict` for the three-valued answer."""
-        return not self.failed
-
     def judged(self) -> tuple[int, int]:
         """(claim rows judged, claim rows)."""
         claims = [r for r in self.rows if r.claim]

@@ -117,3 +117,20 @@ def test_the_direct_reference_runs_the_paper_chain():
 def test_what_the_paper_chain_cannot_do_is_refused(call, says):
     with pytest.raises(ParameterError, match=says):
         call()
+
+
+def test_the_paper_check_of_the_two_chains_at_the_papers_point(tmp_path):
+    """sec4_chains at quick size (seeds 11, 12; 4e6 hops each): the form A e^-alpha m/m fails
+    for both chains at M = 100, so neither alpha is judged against 0.14; the paper's chain
+    cuts the tail off sooner (its m >= 5 alpha exceeds the pairs' by more than 20 se)."""
+    from granukin import paper_checks
+
+    check = paper_checks.run("sec4_chains", "quick", tmp_path)
+    assert check.verdict == "not judged"
+    rows = {r.quantity: r for r in check.rows}
+    for process in ("pairs", "paper"):
+        assert rows[f"alpha, {process} chain, m >= 1 (weighted)"].agrees is None
+        assert "the form is rejected" in rows[f"alpha, {process} chain, m >= 1 (weighted)"].tolerance
+    tail = [rows[f"alpha, {p} chain, m >= 5 (weighted)"] for p in ("pairs", "paper")]
+    assert tail[1].measured - tail[0].measured > 20 * np.hypot(tail[0].stderr, tail[1].stderr)
+    assert check.figure.is_file()

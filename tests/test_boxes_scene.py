@@ -90,10 +90,15 @@ def test_bad_scenes_are_refused_before_work(change, words):
         scenes.scene.load({"model": "boxes", "time": {"duration": 1.0}, "observe": {"P0": True}})
 
 
-def test_paper_checks_quick_pass(tmp_path):
+#: the quick sizes' verdicts: "not judged" where a claim needs the full size to be decided
+QUICK_VERDICTS = {"sec4_unbiased": "passed", "sec4_biased": "passed", "sec4_coarse_poisson": "not judged",
+                  "sec4_power": "not judged", "sec4_local_equilibrium": "not judged",
+                  "sec4_coarse_particles": "not judged", "sec4_fit_ring": "passed"}
+
+
+def test_paper_checks_quick_verdicts(tmp_path):
     from granukin import paper_checks
-    for name in ("sec4_unbiased", "sec4_biased", "sec4_coarse_poisson", "sec4_power", "sec4_local_equilibrium",
-                 "sec4_coarse_particles", "sec4_fit_ring"):
+    for name, verdict in QUICK_VERDICTS.items():
         check = paper_checks.run(name, "quick", tmp_path)
-        assert check.passed, check.table()
+        assert check.verdict == verdict, check.table()
         assert check.figure.exists()

@@ -80,9 +80,10 @@ def test_U_and_G_need_a_pde_method():
         scenes.run(_scene("particles", observe={"G": True}))
 
 
-def test_paper_checks_quick_pass(tmp_path):
+def test_paper_checks_quick_verdicts(tmp_path):
+    """Neither decides all its claims at quick size: nothing disagrees, something is left."""
     from granukin import paper_checks
     for name in ("sec5_gaussian", "sec5_core_tail"):
         check = paper_checks.run(name, "quick", tmp_path)
-        assert check.passed, check.table()
+        assert check.verdict == "not judged", check.table()
         assert check.figure.exists()

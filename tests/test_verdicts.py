@@ -67,7 +67,7 @@ def test_the_verdict_has_three_values():
     assert _check(side_ok).verdict == NOT_JUDGED
     assert _check().verdict == NOT_JUDGED
     c = _check(good, open_, side_ok)
-    assert c.judged() == (1, 2) and c.passed and not c.failed
+    assert c.judged() == (1, 2) and not c.failed
     assert "not judged at this size (1 of 2 claims judged)" in c.table().splitlines()[0]
     assert _check(good, bad).table().splitlines()[0].endswith("FAIL")
     assert _check(good).table().splitlines()[0].endswith("PASS")
