@@ -19,6 +19,8 @@ OBSERVABLES: dict[str, str] = {
                       "per unit time, from the bath (units of T_F / time; = W when stationary)",
     "collision_rate": "chi, collisions per particle per unit time, a collision counted for both "
                       "partners (units of 1/time)",
+    "g_contact": "g(sigma), the pair correlation at contact of the hard disks or spheres, extrapolated "
+                 "from shells just outside sigma (dimensionless; Henderson / Carnahan-Starling in theory)",
     "tc_fraction": "fraction of the collisions the TC model (tc > 0) made elastic (dimensionless)",
     "tau_c_measured": "measured collision time tau_c* = N t / collisions counted per particle: "
                       "1/chi on the ring, 2/chi in the Bird process (per initiator; >= tau_c) (units of time)",

@@ -2,7 +2,6 @@
 "hard_spheres"``; :mod:`granukin.langevin.hard_spheres`)."""
 from __future__ import annotations
 
-from granukin.langevin import measure
 from granukin.langevin.hard_spheres import PARAMS, HardSpheres, check, enskog_frequency, resolved
 
 from . import particles
@@ -46,8 +45,7 @@ MODEL = Model(
     doc="event-driven inelastic hard disks (d = 2) or spheres (d = 3) in a periodic box driven "
         "by a Langevin bath",
     params=PARAMS,
-    # g_contact (HardSpheres.observables) waits for its line in scenes/glossary.py
-    observables=measure.without(HardSpheres.observables, "g_contact"),
+    observables=HardSpheres.observables,
     run=_run,
     time=particles.TIME,
     check=check,

@@ -49,6 +49,8 @@ def test_example_sweep_validates(name):
 
 # the reduced size of each example: {section: {key: value}} laid over the file's tables
 SMALL = {
+    "hard_spheres.toml": {"params": {"N": 300, "L": 48.5}, "time": {"burn_in": 20.0, "duration": 40.0},
+                          "observe": {"correlation_integral": {"R_min": 1.0, "R_max": 10.0, "fit_min": 3.0}}},
     "ring_homogeneous.toml": {"time": {"burn_in": 2.0, "duration": 20.0}},
     "free_particles.toml": {"params": {"N": 2000},   # msd, D, vacf track 2000
                             "observe": {"T_g": True}},
