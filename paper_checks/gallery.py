@@ -3,12 +3,15 @@
 ``python -m granukin.paper_checks --full --gallery docs/paper/`` runs the checks at the
 paper's sizes into ``docs/paper/``: each check's PNG, its record ``NAME.json`` (rows,
 verdict, notes, size, run time, version) and ``README.md``, the page, rewritten after every
-check. It resumes: a check whose record at the same size exists is not run again, so an
-interrupted gallery (full sizes take hours on two cores) goes on where it stopped, and the
-page lists the checks still to run.
+check. It resumes: a check whose record exists at the same size and from the same source
+(the SHA-256 of its module) is not run again, so an interrupted gallery (full sizes take
+hours on two cores) goes on where it stopped, a changed check runs anew, and the page lists
+the checks still to run.
 """
 from __future__ import annotations
 
+import hashlib
+import importlib
 import json
 import os
 import time
@@ -24,15 +27,22 @@ def record_path(folder: Path, name: str) -> Path:
     return folder / f"{name}.json"
 
 
+def source(name: str) -> str:
+    """SHA-256 of the check's module file."""
+    module = importlib.import_module(f"granukin.paper_checks.{name}")
+    return hashlib.sha256(Path(module.__file__).read_bytes()).hexdigest()
+
+
 def done(folder: Path, name: str, size: str) -> bool:
-    """Whether ``folder`` holds a finished record of ``name`` at ``size``."""
+    """Whether ``folder`` holds a finished record of ``name`` at ``size`` from its current source."""
     path = record_path(folder, name)
     if not path.is_file():
         return False
     try:
-        return json.loads(path.read_text()).get("size") == size
+        record = json.loads(path.read_text())
     except (OSError, ValueError):
         return False
+    return record.get("size") == size and record.get("source") == source(name)
 
 
 def _write_atomic(path: Path, text: str) -> None:
@@ -50,14 +60,13 @@ def run_one(folder: Path, name: str, size: str) -> dict:
     record = {**asdict(check), "figure": check.figure.name if check.figure else None,
               "verdict": check.verdict, "judged": list(check.judged()),
               "wall_s": round(time.perf_counter() - t0, 1), "version": version(),
-              "claim": claim_of(name)}
+              "claim": claim_of(name), "source": source(name)}
     _write_atomic(record_path(folder, name), json.dumps(record, indent=1, default=float))
     return record
 
 
 def claim_of(name: str) -> str:
     """The first paragraph of the check's docstring: the caption's claim and what is measured."""
-    import importlib
     doc = importlib.import_module(f"granukin.paper_checks.{name}").__doc__ or ""
     return " ".join(doc.strip().split("\n\n")[0].split())
 
