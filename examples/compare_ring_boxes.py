@@ -56,10 +56,8 @@ from pathlib import Path
 import numpy as np
 
 from granukin import boxes
-from granukin.langevin import Ring
-from granukin.langevin.driver import simulate
+from granukin.langevin import Ring, measure
 from granukin.langevin.plotting import save, subplots
-from granukin.langevin.spatial import DensityPdf
 
 N, M, TAU, R, DT, TC = 300, 100, 100.0, 0.7, 0.01, 1e-5
 SIZES = {"quick": dict(burn_in=300.0, duration=2000.0, hops=10**7),
@@ -72,10 +70,8 @@ RESULT: dict = {}    # the last run of main(), for the tests
 def measure_ring(size: str, seed: int) -> dict:
     s = SIZES[size]
     sim = Ring(N=N, L=float(N), tau=TAU, T_F=1.0, r=R, dt=DT, tc=TC, rng=seed)
-    n_samples = int(round(s["duration"] / SAMPLE_EVERY))
-    obs = DensityPdf(sim.L, M, N, n_samples)
-    return simulate(sim, [obs], burn_in=s["burn_in"], duration=s["duration"],
-                    sample_every=SAMPLE_EVERY, results=obs.result)
+    return measure.run(sim, {"density_pdf": {"M": M}}, burn_in=s["burn_in"], duration=s["duration"],
+                       sample_every=SAMPLE_EVERY)["density_pdf"]
 
 
 def goodness(f, se, P, m_min=1):
@@ -92,8 +88,8 @@ def run(size: str, seed: int) -> dict:
     ring = measure_ring(size, seed)
     m, f, se = ring["m"].astype(float), ring["f"], ring["stderr"]
     law = boxes.stationary("biased", N, M)
-    chain = boxes.simulate("biased", N, M, SIZES[size]["hops"], rng=seed + 1)
-    f_chain, se_chain = chain.f("hop")
+    chain = boxes.Process(N=N, M=M, rates="biased", rng=seed + 1).run(["density_pdf"], hops=SIZES[size]["hops"])
+    f_chain, se_chain = chain["density_pdf"]["P"], chain["density_pdf"]["stderr"]
     lo, hi = WINDOW
     keep = m <= hi
     win = boxes.fit(m[keep], f[keep], "biased", stderr=se[keep], m_min=lo)
