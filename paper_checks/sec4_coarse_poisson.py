@@ -1,6 +1,11 @@
 """Section IV, eqs. (poisson)-(comb): grouping R boxes of the unbiased model's geometric law
 gives the negative binomial, which tends to Poisson(lambda*) as R grows; also applied to a
-Gillespie-measured f_M(m)."""
+Gillespie-measured f_M(m).
+
+TV(coarse, Poisson) ~ 1/R is judged on the local slope d ln TV / d ln R between the two
+largest R (exact numbers, no statistical error). Its systematic is measured: the change of
+the local slope from the previous pair of R (the slope's distance from its limit falls about
+tenfold per decade of R, so what is left is below that change)."""
 from __future__ import annotations
 
 import numpy as np
@@ -9,7 +14,7 @@ from granukin import boxes
 from granukin.boxes import coarse
 from granukin.langevin.plotting import save, subplots
 
-from . import Check, Row
+from . import Check, Row, judge
 
 TITLE = "Coarse-graining the geometric law to Poisson (sec. IV, eq. poisson)"
 
@@ -29,9 +34,11 @@ def run(size, out):
         ax.semilogy(d["m"], d["coarse"], "o-", ms=2.5, lw=0.6, label=f"R={R}")
     ax.semilogy(d["m"], d["poisson"], "k--", lw=1, label=f"Poisson {lam_star}")
     tv = np.array(tv)
-    slope = float(np.polyfit(np.log(Rs), np.log(tv), 1)[0])
-    check.rows.append(Row("d ln TV(coarse, Poisson) / d ln R", slope, None, "-1 (TV ~ 1/R)",
-                          bool(abs(slope + 1) < 0.05), "within 0.05 of -1"))
+    local = np.diff(np.log(tv)) / np.diff(np.log(Rs))
+    check.rows.append(judge(f"d ln TV(coarse, Poisson) / d ln R, R = {Rs[-2]}..{Rs[-1]}", local[-1], 0.0,
+                            "-1 (TV ~ 1/R)", target=-1.0, systematic=abs(local[-1] - local[-2]),
+                            systematic_is="convergence systematic (change from the previous decade)",
+                            note="local slopes " + ", ".join(f"{x:.5f}" for x in local)))
     limits = coarse.poisson_limit(range(4))
     check.rows.append(Row("sympy: lim_R NB = Poisson for m = 0..3", float(all(v[1] for v in limits.values())),
                           None, "1 (true)", all(v[1] for v in limits.values()), "exact"))
