@@ -52,6 +52,45 @@ def sigma_total(d: int, sigma: float) -> float:
     return sigma ** (d - 1) * math.pi ** ((d - 1) / 2) / math.gamma((d + 1) / 2)
 
 
+#: the hard-sphere DSMC's energy-loss error, measured (benchmarks/bird_dsmc_error.py: 2D,
+#: r = 0.7, free cooling, 8 replicas of N = 2e4): W / ((1 - r^2) nu T / 2) - 1 ~ -A
+#: (l/lambda)^P / ppc^Q, fitted over ppc = 0.5..21 and l/lambda = 0.1..1 at dt nu = 0.02
+#: (within 0.6 % of every point). A pair that stays in its cell collides again with its
+#: relative velocity already spent, with probability ~ (l/lambda)/ppc.
+DSMC_CELL_ERROR = (0.154, 0.885, 0.880)
+#: the largest step dt nu(T) measured with both errors below 1 % (ppc = 21, l/lambda = 0.1;
+#: at dt nu = 0.3 the energy loss is 6.6 % low and the collision rate 3.3 %, at 1 32 % and 17 %)
+DSMC_DT_NU = 0.1
+
+
+def dsmc_warnings(d: int, N: int, L: float, l: float, sigma: float, dt: float, T: float) -> list[str]:
+    """Sentences for a hard-sphere DSMC run whose measured errors exceed 1 %: the cell
+    error (:data:`DSMC_CELL_ERROR`, from particles per cell ppc = N / cells and the cell
+    side over the mean free path lambda = 1 / (n sigma_T)) and the step against the
+    Boltzmann collision frequency nu = n sigma_T <|g|>, <|g|> = 2 sqrt(T) Gamma((d+1)/2) /
+    Gamma(d/2), at the largest temperature T the run sees."""
+    nc = cells_per_side("hard_sphere", d, N, L, l)
+    n, side = N / L ** d, L / nc
+    ppc = N / nc ** d
+    sigma_T = sigma_total(d, sigma)
+    ratio = side * n * sigma_T                       # cell side / mean free path
+    nu = n * sigma_T * 2.0 * math.sqrt(T) * math.gamma((d + 1) / 2) / math.gamma(d / 2)
+    A, P, Q = DSMC_CELL_ERROR
+    cell = A * ratio ** P / ppc ** Q
+    out = []
+    if cell > 0.01:
+        out.append(f"hard-sphere DSMC: {ppc:.3g} particles per cell and a cell side of {ratio:.3g} mean "
+                   f"free paths: the energy-loss rate is about {100 * cell:.2g} % low (measured, "
+                   "2D, r = 0.7: benchmarks/bird_dsmc_error.py, ~0.15 (l/lambda)^0.89 / ppc^0.88); "
+                   "below 1 % needs more particles per cell at a cell side well under a mean free path "
+                   "(at a given density n and sigma: ppc = n l^d, l/lambda = n sigma_T l)")
+    if dt * nu > DSMC_DT_NU:
+        out.append(f"hard-sphere DSMC: dt nu = {dt * nu:.3g} at T = {T:.3g} (nu, the Boltzmann collision "
+                   f"frequency): beyond dt nu = {DSMC_DT_NU} the collision rate and the energy loss come "
+                   "out low (measured: 3 % and 7 % at dt nu = 0.3, 17 % and 32 % at 1); shorten params.dt")
+    return out
+
+
 def cells_per_side(kernel: str, d: int, N: int, L: float, l: float) -> int:
     """Cells per side of the cell list. ``paper``/``maxwell``: floor(L/l) (side >= l, so
     the 3^d cells around a particle hold all its candidates), at most about one particle
@@ -169,6 +208,9 @@ class Bird(ParticleModel):
         self.rate = (sigma_total(self.d, self.sigma) * self.dt / (self.L / self.nc) ** self.d
                      if kernel == "hard_sphere" else 0.0)
         self._kernel = K.KERNELS[kernel]
+        T_top = self.T0 if thermostat == "none" else max(self.T0, self.T_F)
+        self.warnings = (dsmc_warnings(self.d, self.N, self.L, self.l, self.sigma, self.dt, T_top)
+                         if kernel == "hard_sphere" else [])
         N = self.N
         self._cell_of = np.empty(N, np.int64)
         self._start = np.empty(self.nc ** self.d + 1, np.int64)

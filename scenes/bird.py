@@ -20,6 +20,7 @@ def check(params: dict) -> None:
 
 def _run(scene, progress):
     sim = Bird(rng=scene.seed_sequence(), **scene.params)
+    scene.warnings.extend(sim.warnings)
     return particles.run(scene, progress, sim)
 
 
