@@ -8,7 +8,7 @@ from functools import lru_cache
 import pytest
 
 from granukin import paper_checks
-from granukin.paper_checks import NOT_JUDGED
+from granukin.paper_checks import NOT_JUDGED, PASSED
 
 
 @lru_cache(maxsize=None)
@@ -39,3 +39,20 @@ def test_thermodynamic_limit(out):
     assert flat.claim and flat.agrees is None and "cannot resolve" in flat.tolerance
     assert all(not r.claim and r.agrees is None for r in rows(check, "T_g at N ="))
     assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_collapse(out):
+    """Free cooling collapses past one N(1 - r), the same at N = 20 and 80 and within a
+    decade of 1 (about 5.5); the critical r rises from tau = 1 to 1000: all decided, passed."""
+    check = quick("sec2_collapse", out)
+    assert check.verdict == PASSED, check.table()
+    claims = [r for r in check.rows if r.claim]
+    assert [r.quantity for r in claims] == ["x_c(N=80) - x_c(N=20)", "x_c, all N (weighted)",
+                                            "r_c(tau=1000) - r_c(tau=1)"]
+    assert all(r.agrees is True for r in claims)
+    (xc,) = rows(check, "x_c, all N (weighted)")
+    assert 3 < xc.measured < 8
+    (literal,) = rows(check, "x_c, all N, read literally")
+    assert not literal.claim and literal.agrees is None
+    fractions = [r.measured for r in rows(check, "collapsing fraction")]
+    assert min(fractions) == 0.0 and max(fractions) == 1.0
