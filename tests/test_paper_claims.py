@@ -56,3 +56,16 @@ def test_collapse(out):
     assert not literal.claim and literal.agrees is None
     fractions = [r.measured for r in rows(check, "collapsing fraction")]
     assert min(fractions) == 0.0 and max(fractions) == 1.0
+
+
+def test_diffusion_not_decided_at_quick_size(out):
+    """The MSD is ballistic at short lags (nu near 2) and has crossed to about 1 by t ~ 200;
+    the long-lag exponent's tolerance at the quick size is too wide to tell normal from
+    anomalous diffusion, so the claim is not judged (and not passed)."""
+    check = quick("sec3_diffusion", out)
+    assert check.verdict == NOT_JUDGED, check.table()
+    (short,) = rows(check, "nu over t in [1, 4]")
+    assert 1.8 < short.measured < 2.0 and not short.claim
+    (claim,) = [r for r in check.rows if r.claim]
+    assert claim.agrees is None and "cannot tell" in claim.tolerance
+    assert 0.6 < claim.measured < 1.4
