@@ -42,7 +42,8 @@ def refresh(c, tree, cap, kmax, kb, wt):
 
 #: The state of :func:`hop_chunk` besides the common one: the tree, ``down`` (the
 #: designated box's rule, ``_sums.designate``) and ``paper`` (the chain: True for the
-#: paper's, departure by W_out and landing among the others by W_in; False for the pairs').
+#: paper's, departure by W_out and landing among the others by W_in; None for the pairs',
+#: so that the kernel compiled for them has no trace of the other).
 Tree = namedtuple("Tree", "tree down paper")
 
 
@@ -88,7 +89,7 @@ def hop_chunk(run, rates, tree_state, hops, rs):
         wA = ob * Lp
         wAB = wA + Ro * a_in * ib
         wall = wAB + Ro * Lp
-        if paper:  # the paper's chain: the departure box by W_out alone, then the landing
+        if paper is not None:  # the paper's chain: the departure box by W_out alone, then the landing
             # box among the other boxes by W_in (the designated box departs with ob/(ob + Ro))
             mine = uniform(rs) * (ob + Ro) < ob
             if mine:
@@ -181,7 +182,7 @@ class Fenwick(Sampler):
 
     def __init__(self, sr, N: int, M: int, n: np.ndarray, paper: bool = False):
         super().__init__(sr, N, M, n)
-        self.paper = bool(paper)
+        self.paper = True if paper else None
         self.capmax = 1 << int(np.ceil(np.log2(max(N, 2))))
         self.tree = np.zeros((self.capmax + 1, 2))
 

@@ -120,3 +120,11 @@ def test_every_package_raises_the_one_parameter_error_naming_the_key(name):
     call, says = BAD_CALLS[name]
     with pytest.raises(ParameterError, match=says.replace(".", r"\.").replace("(", r"\(")):
         call()
+
+
+def test_the_boxes_process_reads_the_same_seed_as_its_scene():
+    direct = boxes.Process(N=300, M=100, rates="biased", rng=11).run(["P0", "alpha"], hops=640_000)
+    scene = scenes.run({"model": "boxes", "seed": 11, "params": {"N": 300, "M": 100, "method": "gillespie",
+                                                               "hops": 640_000},
+                        "observe": {"P0": True, "alpha": True}})
+    assert scene["observables"]["P0"] == direct["P0"] and scene["observables"]["alpha"] == direct["alpha"]
