@@ -56,6 +56,33 @@ def grid(size: str, out: str):
     return table
 
 
+#: Fig. 6's d2 from independent replicas (seeds spawned per point): (burn-in, duration) per
+#: tau; the homogeneous ring starts in its stationary law (uniform positions), the
+#: clustered one needs the grid's burn-in to cluster
+D2_REPLICAS = 16
+D2_TIMES = {"quick": {0.01: (2.0, 8.0), 1000.0: (200.0, 50.0)},
+            "full": {0.01: (50.0, 500.0), 1000.0: (2000.0, 1000.0)}}
+
+
+@lru_cache(maxsize=None)
+def d2_replicas(size: str, out: str, tau: float, rs: tuple):
+    """d2 at ``tau`` for each r of ``rs`` from :data:`D2_REPLICAS` independent replicas,
+    run as a sweep in ``out/sweeps/ring_d2_tauTAU_SIZE``: each replica's C(R) (pairs i != j,
+    the mean over its samples) is one row of :func:`granukin.paper_checks._d2.d2_fit`, so
+    the stderr of d2 and the test of its form (the two half-window slopes, Student t with
+    replicas - 1 dof) come from the replicas' spread. Returns {r: fit}."""
+    from ._d2 import d2_fit
+    burn_in, duration = D2_TIMES[size][tau]
+    scene = ring_scene(SIZES[size]["N"], tau, rs[0], DT[tau], burn_in, duration,
+                       {"correlation_integral": CORRELATION}, seed=11, sample_every=duration / 20)
+    sweep, results = run_grid(f"ring_d2_tau{tau:g}", size, out, scene, {"r": list(rs), "replica": D2_REPLICAS})
+    rows = {}
+    for i, o in enumerate(results):
+        rows.setdefault(sweep.coords(i)["r"], []).append(o["correlation_integral"]["C"])
+    R = results[0]["correlation_integral"]["R"]
+    return {r: d2_fit(R, np.array(c)) for r, c in rows.items()}
+
+
 def d2_with_systematic(ci):
     """``(d2, stderr, systematic)``: the fitted slope, its block standard error, and the
     systematic error of the fit range, half the difference of the slopes fitted on the
