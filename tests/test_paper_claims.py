@@ -69,3 +69,16 @@ def test_diffusion_not_decided_at_quick_size(out):
     (claim,) = [r for r in check.rows if r.claim]
     assert claim.agrees is None and "cannot tell" in claim.tolerance
     assert 0.6 < claim.measured < 1.4
+
+
+def test_temperature_floor_fails_at_the_largest_tau(out):
+    """'T_g almost always > 0.1': on the quick (tau, r) grid every point is decided at 4 se,
+    10 of 12 above 0.1, the two below at tau = 1000 (r = 0.9, 0.7): the fraction 0.83 falls
+    short of nine in ten, a claim row that disagrees."""
+    check = quick("sec2_temperature_floor", out)
+    assert check.verdict == "failed", check.table()
+    (claim,) = [r for r in check.rows if r.claim]
+    assert claim.agrees is False and claim.measured == pytest.approx(10 / 12)
+    assert "tau=1000 r=0.7" in claim.tolerance and "tau=1000 r=0.9" in claim.tolerance
+    assert "0 undecided" in claim.tolerance
+    assert check.figure.exists() and check.figure.stat().st_size > 1000
