@@ -6,8 +6,9 @@ to an L1 tolerance of 1e-11) and on N particles run by the scene runner.
 
 Tolerances: the variance lies between T_F / (1 + tau / tau_c) (all partners inside the
 linear window |u| < u_c) and T_F, so |T_g / T_F - 1| <= tau / tau_c; the tail exponent of
-the free fit exp(-(|v|/b)^alpha) must be nearer to 2 than to 3/2 (within 0.25); particle
-estimates within 4 block standard errors of the stationary law.
+the free fit exp(-(|v|/b)^alpha) within 4 fit-range systematics of 2 (half the difference
+of the exponents fitted on the two halves of the window; the law is computed, no
+statistical error); particle estimates within 4 block standard errors of the stationary law.
 """
 from __future__ import annotations
 
@@ -21,7 +22,8 @@ from granukin.meanfield import forces
 from granukin.meanfield.fokker_planck import Grid
 from granukin.meanfield.stationary import solve, tail_fits
 
-from . import Check, Row
+from . import Check, Row, judge
+from .sec5_core_tail import tail_alpha
 
 TITLE = "Sec. V: Gaussian velocity law for tau < tau_c (mean-field model)"
 
@@ -37,6 +39,7 @@ def run(size: str, out) -> Check:
     v, P = st.grid.v, st.P
     v_hi = float(np.max(np.abs(v[P > 1e-12 * P.max()])))
     fits = tail_fits(v, P, 2.0 * math.sqrt(st.T_g), v_hi)
+    alpha, alpha_sys = tail_alpha(v, P, 2.0 * math.sqrt(st.T_g), v_hi)
     res = scenes.run({"model": "meanfield", "seed": 5,
                       "params": {**p, "N": n, "dt": 0.01, "method": "particles", "force_method": fm,
                                  "force_bins": 16384},
@@ -47,8 +50,8 @@ def run(size: str, out) -> Check:
         Row("stationary T_g / T_F", st.T_g / p["T_F"], None, 1.0, abs(st.T_g / p["T_F"] - 1) <= ratio,
             f"|x - 1| <= tau/tau_c = {ratio:g}"),
         Row("stationary a2", st.a2, None, 0.0, None, "(Gaussian: 0)"),
-        Row("stationary tail exponent alpha (free fit)", fits["free"]["alpha"], None, 2.0,
-            abs(fits["free"]["alpha"] - 2.0) < 0.25, "nearest form: within 0.25 of 2"),
+        judge("stationary tail exponent alpha (free fit)", alpha, 0.0, 2.0, systematic=alpha_sys,
+              note=f"|v| in [{2.0 * math.sqrt(st.T_g):.2g}, {v_hi:.2g}]; best fixed form: {fits['best']}"),
         Row("particles T_g", res["T_g"]["value"], res["T_g"]["stderr"], f"stat. {st.T_g:.4g}",
             abs(res["T_g"]["value"] - st.T_g) < 4 * res["T_g"]["stderr"], "4 stderr"),
         Row("particles a2", res["a2"]["value"], res["a2"]["stderr"], f"stat. {st.a2:.3g}",
