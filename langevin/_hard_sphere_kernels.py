@@ -37,7 +37,7 @@ import math
 import numpy as np
 from numba import njit
 
-from ._ring_kernels import _sift_down, heap_remove, heap_set
+from ._ring_kernels import _sift_down, heap_remove, heap_set, past_particle_bound
 from .thermostats import apply
 
 OK = 0
@@ -290,11 +290,7 @@ def chunk(x, v, ucell, cell, head, nxt, prv, count, last, pcount, pstamp,
                 collisions += 1
                 in_step += 1
                 for q in (i, j):
-                    if pstamp[q] != stamp:
-                        pstamp[q] = stamp
-                        pcount[q] = 0
-                    pcount[q] += 1
-                    if pcount[q] > max_particle:
+                    if past_particle_bound(pstamp, pcount, q, stamp, max_particle):
                         return (COLLAPSE_PARTICLE, injected, dissipated, collisions, tc_elastic,
                                 crossings, tabs, q, in_step)
                 if in_step > max_step:

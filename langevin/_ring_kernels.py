@@ -104,6 +104,18 @@ def heap_remove(hkey, hid, hpos, size, p):
 
 # -- the ring -------------------------------------------------------------------------------
 @njit(cache=True, inline="always")
+def past_particle_bound(pstamp, pcount, q, stamp, max_particle):
+    """Count a collision of particle ``q`` in step ``stamp`` (its count restarts in a new
+    step); True once it has had more than ``max_particle`` in this step (the collapse bound
+    of one particle, shared by the event-driven kernels)."""
+    if pstamp[q] != stamp:
+        pstamp[q] = stamp
+        pcount[q] = 0
+    pcount[q] += 1
+    return pcount[q] > max_particle
+
+
+@njit(cache=True, inline="always")
 def _meeting_time(x, v, L, N, p, t, h):
     """Meeting time (in [t, h) within the step) of pair p, seen from time t; inf if the
     partners separate or meet after h."""
@@ -223,11 +235,7 @@ def ring_chunk(x, v, last, pcount, pstamp, L, r, tc, t0, h, n,
             collisions += 1
             in_step += 1
             for q in (i, j):
-                if pstamp[q] != stamp:
-                    pstamp[q] = stamp
-                    pcount[q] = 0
-                pcount[q] += 1
-                if pcount[q] > max_particle:
+                if past_particle_bound(pstamp, pcount, q, stamp, max_particle):
                     return COLLAPSE_PARTICLE, injected, dissipated, collisions, tc_elastic, tabs, q, in_step
             if in_step > max_step:
                 return COLLAPSE_STEP, injected, dissipated, collisions, tc_elastic, tabs, i, in_step

@@ -419,8 +419,8 @@ def test_scene_refuses_what_cannot_be_packed_and_plans():
     bad["params"]["sigma"] = 0.5
     loaded = scenes.scene.load(bad)
     assert loaded.budget.seconds > 0 and "collisions (Enskog" in loaded.budget.time_basis
-    with pytest.raises(SceneError, match="observe.g_contact: unknown observable"):
-        scenes.scene.load({**bad, "observe": {"g_contact": True}})
+    # g_contact is a scene observable too (scenes/glossary.py says what it is)
+    assert scenes.scene.load({**bad, "observe": {"g_contact": True}}).observe == {"g_contact": {"bins": 10, "width": 0.1}}
 
 
 def test_g_contact_through_measure_run():
