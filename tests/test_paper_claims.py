@@ -82,3 +82,19 @@ def test_temperature_floor_fails_at_the_largest_tau(out):
     assert "tau=1000 r=0.7" in claim.tolerance and "tau=1000 r=0.9" in claim.tolerance
     assert "0 undecided" in claim.tolerance
     assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_diffusion_against_r_not_decided_at_quick_size(out):
+    """D(r) of the 1D Bird process: at the quick size the MSD is not yet linear in the fit
+    window at every r (the exponent's tolerance is above 0.25), so neither 'non-monotonic'
+    nor 'weak' is judged, and D and T_g at each r are side rows."""
+    check = quick("sec3_diffusion_r", out)
+    assert check.verdict == NOT_JUDGED, check.table()
+    claims = [r for r in check.rows if r.claim]
+    assert [r.quantity for r in claims] == ["interior extremum of D(r), in errors",
+                                            "rel. range T_g - rel. range D"]
+    assert all(r.agrees is None and "not linear" in r.tolerance for r in claims)
+    D = rows(check, "D at r=")
+    assert len(D) == 4 and all(not r.claim and r.measured > 0 for r in D)
+    assert all(0.6 < r.measured < 1.4 for r in rows(check, "nu at r="))
+    assert check.figure.exists() and check.figure.stat().st_size > 1000
