@@ -98,3 +98,19 @@ def test_diffusion_against_r_not_decided_at_quick_size(out):
     assert len(D) == 4 and all(not r.claim and r.measured > 0 for r in D)
     assert all(0.6 < r.measured < 1.4 for r in rows(check, "nu at r="))
     assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_vacf_a_sum_of_exponentials(out):
+    """The clustered 1D vacf (sec3_diffusion's velocities): one exponential is rejected by
+    its chi-square under the block covariance of the lags, the local decay rate only falls
+    (ln C convex), and a sum of a few exponentials fits: passed."""
+    check = quick("sec3_vacf", out)
+    assert check.verdict == PASSED, check.table()
+    claims = [r for r in check.rows if r.claim]
+    assert [r.quantity for r in claims] == ["one exponential: p", "smallest n of exponentials that fits"]
+    assert all(r.agrees is True for r in claims)
+    assert claims[0].measured < 1e-10
+    assert 2 <= claims[1].measured <= 4
+    rates = [r.measured for r in rows(check, "decay rate")]
+    assert rates == sorted(rates, reverse=True)
+    assert check.figure.exists() and check.figure.stat().st_size > 1000
