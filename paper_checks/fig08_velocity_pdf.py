@@ -1,6 +1,8 @@
 """Fig. 8: the rescaled velocity pdf P(v/sigma), Gaussian at tau = 0.01, r = 0.99 and with
-slower-than-Gaussian tails at tau = 100, r = 0.7 (ring, N = 200). Simulation part only: the
-local-equilibrium fit of eq. (numerica) belongs to the boxes package.
+slower-than-Gaussian tails at tau = 100, r = 0.7 (ring, N = 200), beside the paper's dashed
+local-equilibrium curve, eq. (numerica) with alpha = 0.14, beta = 0.5, in the paper's form
+and as the normalised mixture (granukin.boxes.local_equilibrium; judged in
+sec4_local_equilibrium).
 
 Measured: the flatness <v^4>/<v^2>^2 (3 for a Gaussian), from the velocities at every sample,
 with a standard error from 16 blocks of the run.
@@ -11,6 +13,7 @@ import math
 
 import numpy as np
 
+from granukin.boxes import local_equilibrium as le
 from granukin.langevin import Ring
 from granukin.langevin.plotting import save, subplots
 from granukin.langevin.stats import block_means, mean_stderr
@@ -59,6 +62,10 @@ def _plot(pdfs, path):
         h = np.histogram(u, edges, density=True)[0]
         ax.plot(c[h > 0], h[h > 0], marker, label=f"{name}: tau = {CASES[name]['tau']}, r = {CASES[name]['r']}")
     ax.plot(c, np.exp(-c ** 2 / 2) / math.sqrt(2 * math.pi), "-.", label="Gaussian")
+    f, T = le.inelastic(0.14, 0.5, 400)
+    x = np.linspace(-6, 6, 601)
+    ax.plot(x, le.rescaled_pdf(x, f, T, "paper"), "k--", lw=1, label="eq. (numerica), the paper's form")
+    ax.plot(x, le.rescaled_pdf(x, f, T, "mixture"), "k:", lw=1, label="eq. (numerica), normalised mixture")
     ax.set_yscale("log")
     ax.set_xlabel("v / sigma")
     ax.set_ylabel("P(v / sigma)")

@@ -16,6 +16,7 @@ from __future__ import annotations
 import math
 
 import numpy as np
+from matplotlib.ticker import NullFormatter
 from scipy.stats import chi2
 
 from granukin.langevin.plotting import save, subplots
@@ -61,22 +62,28 @@ def run(size, out):
                               f"the other reading of <v>_m: {abs(beta_b - 0.5) / math.hypot(err_b, sys_b):.2g} "
                               f"x (stderr (+) systematic {sys_b:.2g}) from 0.5; the power form: p = {p_b:.2g}",
                               claim=False))
-    check.figure = _plot(b, beta, out / "fig10_box_temperature.png")
+    check.figure = _plot(b, beta, others[0][1], out / "fig10_box_temperature.png")
     return check
 
 
-def _plot(b, beta, path):
+def _plot(b, beta, beta_box, path):
+    """Both readings of the clustered T_M(m), each labelled with its own fitted beta, and the
+    paper's m^-0.5 through the about-zero points (the reading that matches)."""
     fig, ax = subplots(figsize=(5.5, 4))
     h, c = b["homogeneous"], b["clustered"]
     ax.errorbar(h["Tm"], h["T"], h["T_err"], fmt="x", label="tau = 0.01, r = 0.99 (unbiased)")
-    ok = (c["Tm"] >= 2) & np.isfinite(c["T_paper"]) & (c["T_paper"] > 0)
-    ax.errorbar(c["Tm"][ok], c["T_paper"][ok], c["T_err"][ok], fmt="+", label="tau = 100, r = 0.7 (paper's T_M)")
+    ok = (c["Tm"] >= 2) & np.isfinite(c["T_paper"]) & (c["T_paper"] > 0) & (c["T_zero"] > 0)
+    ax.errorbar(c["Tm"][ok], c["T_paper"][ok], c["T_err"][ok], fmt="+",
+                label=f"tau = 100, r = 0.7, about the box mean (as printed): beta = {beta_box:.2f}")
+    ax.errorbar(c["Tm"][ok], c["T_zero"][ok], c["T_zero_err"][ok], fmt="o", ms=3, mfc="none",
+                label=f"tau = 100, r = 0.7, about zero: beta = {beta:.2f}")
     m = c["Tm"][ok].astype(float)
     k = (m >= 3) & (m <= 15)
-    ax.plot(m, np.exp(np.mean(np.log(c["T_paper"][ok][k]) + 0.5 * np.log(m[k]))) * m ** -0.5, "--",
-            label=f"m^-0.5 (paper); fit beta = {beta:.2f}")
+    ax.plot(m, np.exp(np.mean(np.log(c["T_zero"][ok][k]) + 0.5 * np.log(m[k]))) * m ** -0.5, "--",
+            label="m^-0.5 (paper), through the about-zero points")
     ax.set_xscale("log")
     ax.set_yscale("log")
+    ax.xaxis.set_minor_formatter(NullFormatter())   # (the minor labels overlapped)
     ax.set_xlabel("m")
     ax.set_ylabel("T_M(m)")
     ax.legend(fontsize=7)
