@@ -114,3 +114,23 @@ def test_vacf_a_sum_of_exponentials(out):
     rates = [r.measured for r in rows(check, "decay rate")]
     assert rates == sorted(rates, reverse=True)
     assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_three_dimensions(out):
+    """d = 3: every quantity of Figs. 12-20 judged as in 1D and 2D agrees at the quick size
+    (d2 = 3 and a2 ~ 0 when homogeneous; local dimension below 3, a2 > 0 when clustered;
+    T_g, d2 and tau_c* fall with r); the homogeneous f_M is not judged (its blocks are
+    shorter than a box crossing), so the check is not judged, with 8 of 9 claims agreeing."""
+    check = quick("sec3_three_dimensions", out)
+    assert check.verdict == NOT_JUDGED, check.table()
+    claims = [r for r in check.rows if r.claim]
+    assert len(claims) == 9 and check.judged() == (8, 9)
+    undecided = [r for r in claims if r.agrees is None]
+    assert [r.quantity for r in undecided] == ["max |f - binomial|/se, homogeneous"]
+    assert "diffuse across a box" in undecided[0].tolerance
+    assert all(r.agrees is True for r in claims if r is not undecided[0])
+    (d2,) = rows(check, "d2 homogeneous (tau=0.01")
+    assert abs(d2.measured - 3) < 0.05
+    (form,) = rows(check, "C ~ R^d2, clustered")
+    assert not form.claim and form.agrees is None
+    assert check.figure.exists() and check.figure.stat().st_size > 1000
