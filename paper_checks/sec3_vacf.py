@@ -19,6 +19,10 @@ Their goodness of fit: the covariance is estimated from B blocks, so chi2 (B - q
 1)) is read as Hotelling's F(q, B - q), q = lags - 2 n (a form holds if p > P_MIN, four
 standard errors' significance).
 
+The GLS fit of a rejected form can lie below every point (the lags' common mode, one
+block's higher or lower C at every s, is cheap in the covariance's metric): the figure
+shows the rejected fits as they are; the fit that holds runs through the points.
+
 Claim rows. "Not a trivial exponential": the single exponential's p <= P_MIN agrees.
 "A superposition of exponentials": a positive superposition has ln C(s) convex, its local
 decay rate -d ln C / ds never rising with s; a rate rising between consecutive lag
