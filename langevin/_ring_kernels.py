@@ -151,7 +151,8 @@ def _sweep(x, v, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
     v <- a v + s xi, remove the centre-of-mass velocity if asked, and put every pair that
     meets within the next step of length h into the (empty) heap.
 
-    Returns ``(heap size, energy injected)``. One pass over memory (plus one for the c.o.m.).
+    Returns ``(heap size, energy injected)``. Two passes, the bath's and the meetings' (one
+    fused loop took 1.15-1.27x the time: issue 23), plus one for the c.o.m.
     """
     N = x.size
     before = 0.0
@@ -169,16 +170,13 @@ def _sweep(x, v, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
         v[i] = vi
         after += vi * vi
         momentum += vi
-        # pair (i-1, i) is final now; meeting times depend on relative velocities only,
-        # so the centre-of-mass shift below changes none of them
-        if h > 0.0 and i > 0:
-            tm = _meeting_time(x, v, L, N, i - 1, 0.0, h)
-            if tm < math.inf:
-                size = heap_set(hkey, hid, hpos, size, i - 1, tm)
+    # meeting times depend on relative velocities only, so the centre-of-mass shift below
+    # changes none of them
     if h > 0.0:
-        tm = _meeting_time(x, v, L, N, N - 1, 0.0, h)
-        if tm < math.inf:
-            size = heap_set(hkey, hid, hpos, size, N - 1, tm)
+        for p in range(N):
+            tm = _meeting_time(x, v, L, N, p, 0.0, h)
+            if tm < math.inf:
+                size = heap_set(hkey, hid, hpos, size, p, tm)
     if remove_com:
         m = momentum / N
         for i in range(N):
