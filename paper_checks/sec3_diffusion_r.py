@@ -30,6 +30,10 @@ Quick size (window t = 100-300): nu = 1.05, 1.14, 1.12, 0.91 at r = 0.2, 0.5, 0.
 row is judged. As listed: D = 1.12, 1.20, 1.24, 0.55 (stderr 0.01-0.03, systematic
 0.06-0.10), the interior maximum at r = 0.8 only 0.9 errors above both ends; relative range
 0.67 +- 0.12 against T_g's 1.08 +- 0.02 (T_g = 0.063, 0.065, 0.091, 0.168).
+A longer probe (N = 500, T = 12000, sampled every 1, seeds as at r = 0.5 and 0.95; 48 s of
+CPU) finds the MSD subdiffusive over lags 400-1200: nu = 0.62 and 0.57 (stderr 0.009,
+systematic 0.11 and 0.10), D = 0.51 and 0.26; still not judged (tolerance 0.44), so the
+full size decides both this check and sec3_diffusion.
 """
 from __future__ import annotations
 
