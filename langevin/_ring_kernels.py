@@ -152,7 +152,8 @@ def _sweep(x, v, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
     meets within the next step of length h into the (empty) heap.
 
     Returns ``(heap size, energy injected)``. Two passes, the bath's and the meetings' (one
-    fused loop took 1.15-1.27x the time: issue 23), plus one for the c.o.m.
+    fused loop took 1.15-1.3x the time), plus one for the c.o.m.; the heap is built
+    bottom-up, not by insertions.
     """
     N = x.size
     before = 0.0
@@ -172,11 +173,17 @@ def _sweep(x, v, L, h_prev, h, a, s, remove_com, rng, hkey, hid, hpos):
         momentum += vi
     # meeting times depend on relative velocities only, so the centre-of-mass shift below
     # changes none of them
-    if h > 0.0:
+    if h > 0.0:  # the pairs that meet within the step, then the heap built bottom-up (Floyd,
+        # O(N)); the heap is empty here, so every other pair's position is already -1
         for p in range(N):
             tm = _meeting_time(x, v, L, N, p, 0.0, h)
             if tm < math.inf:
-                size = heap_set(hkey, hid, hpos, size, p, tm)
+                hkey[size] = tm
+                hid[size] = p
+                hpos[p] = size
+                size += 1
+        for k in range(size // 2 - 1, -1, -1):
+            _sift_down(hkey, hid, hpos, k, size)
     if remove_com:
         m = momentum / N
         for i in range(N):
