@@ -104,7 +104,13 @@ def candidates(i, x, L, l, nc, cell_of, start, order, cand):
             if d2 < l2:
                 cand[k] = j
                 k += 1
-    cand[:k].sort()
+    for a in range(1, k):  # insertion sort: about two candidates (numba's sort allocates)
+        j = cand[a]
+        b = a - 1
+        while b >= 0 and cand[b] > j:
+            cand[b + 1] = cand[b]
+            b -= 1
+        cand[b + 1] = j
     return k
 
 
