@@ -26,7 +26,7 @@ from .spec import REQUIRED, SceneError, duration_words
 
 def default_scene() -> str:
     """The embedded default scene (TOML text)."""
-    return resources.files("scenes").joinpath("defaults/default.toml").read_text()
+    return resources.files(__package__).joinpath("defaults/default.toml").read_text()
 
 
 def _bar(args) -> bool | None:
