@@ -51,7 +51,8 @@ def run(size, out):
     P_exact = coarse.coarse_grain(boxes.stationary("unbiased", N, R * M_big).P, R, 40)
     tv_meas = float(0.5 * np.abs(f_big - P_exact).sum())
     check.rows.append(Row(f"TV(coarse-grained Gillespie, coarse-grained exact), R={R}", tv_meas, None,
-                          "0", None, "no paper number; statistical + finite-M difference"))
+                          "0", None, "no paper number (ours, a side row); statistical + finite-M difference",
+                          claim=False))
     ax.semilogy(np.arange(41), f_big, "r^", ms=4, label=f"Gillespie, {R * M_big} boxes, R={R}")
     ax.set_ylim(1e-12, 1)
     ax.set_xlabel("m")

@@ -91,7 +91,7 @@ def test_bad_scenes_are_refused_before_work(change, words):
 
 
 #: the quick sizes' verdicts: "not judged" where a claim needs the full size to be decided
-QUICK_VERDICTS = {"sec4_unbiased": "passed", "sec4_biased": "passed", "sec4_coarse_poisson": "not judged",
+QUICK_VERDICTS = {"sec4_unbiased": "passed", "sec4_biased": "passed", "sec4_coarse_poisson": "passed",
                   "sec4_power": "not judged", "sec4_local_equilibrium": "not judged",
                   "sec4_coarse_particles": "not judged", "sec4_fit_ring": "passed"}
 
