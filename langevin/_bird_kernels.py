@@ -87,23 +87,24 @@ def candidates(i, x, L, l, nc, cell_of, start, order, cand):
     (sorted by index) and return how many. With nc >= 3 the 3^d cells around i's cell are
     searched (cell side >= l); with nc == 1 the single cell holds everyone."""
     d = x.shape[1]
-    nb = 3 if nc >= 3 else 1
     l2 = l * l
     k = 0
-    for off in range(nb ** d):
-        c = neighbour_cell(cell_of[i], off, nc, nb, d)
-        for idx in range(start[c], start[c + 1]):
-            j = order[idx]
-            if j == i:
-                continue
-            d2 = 0.0
-            for m in range(d):
-                dx = x[i, m] - x[j, m]
-                dx -= L * math.floor(dx / L + 0.5)
-                d2 += dx * dx
-            if d2 < l2:
-                cand[k] = j
-                k += 1
+    # the digits of i's cell, decoded once (neighbour_cell would divide by nc 2d times for
+    # each of the 3^d cells), then the neighbours' digits wrapped by comparison
+    ci = cell_of[i]
+    q0 = ci % nc
+    q1 = (ci // nc) % nc
+    q2 = (ci // (nc * nc)) % nc
+    r = 1 if nc >= 3 else 0          # offsets -r..r in each of the d digits, 0 beyond d
+    r1 = r if d > 1 else 0
+    r2 = r if d > 2 else 0
+    for a in range(-r, r + 1):
+        c0 = _wrapped(q0 + a, nc)
+        for b in range(-r1, r1 + 1):
+            c1 = _wrapped(q1 + b, nc) * nc
+            for e in range(-r2, r2 + 1):
+                c = c0 + c1 + _wrapped(q2 + e, nc) * nc * nc
+                k = _scan(i, x, L, l2, c, start, order, cand, k)
     for a in range(1, k):  # insertion sort: about two candidates (numba's sort allocates)
         j = cand[a]
         b = a - 1
@@ -111,6 +112,32 @@ def candidates(i, x, L, l, nc, cell_of, start, order, cand):
             cand[b + 1] = cand[b]
             b -= 1
         cand[b + 1] = j
+    return k
+
+
+@njit(cache=True, inline="always")
+def _wrapped(q, nc):
+    """q in [-1, nc] folded into [0, nc)."""
+    return q + nc if q < 0 else (q - nc if q >= nc else q)
+
+
+@njit(cache=True, inline="always")
+def _scan(i, x, L, l2, c, start, order, cand, k):
+    """Append to ``cand[k:]`` the particles of cell c within minimum-image distance sqrt(l2)
+    of i (not i); return the new count."""
+    d = x.shape[1]
+    for idx in range(start[c], start[c + 1]):
+        j = order[idx]
+        if j == i:
+            continue
+        d2 = 0.0
+        for m in range(d):
+            dx = x[i, m] - x[j, m]
+            dx -= L * math.floor(dx / L + 0.5)
+            d2 += dx * dx
+        if d2 < l2:
+            cand[k] = j
+            k += 1
     return k
 
 
