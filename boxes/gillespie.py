@@ -174,8 +174,16 @@ def _band_shares(sr: SeparableRates) -> float:
     return worst
 
 
-def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
-    """The sampler used for rates ``sr``: ``"slots"`` (O(1) expected per hop) when W_out and
+def paper_sampler(sampler: str) -> str:
+    """The sampler of the paper's chain: the Fenwick kernel draws it (``sampler`` "auto" or
+    "fenwick"; a ParameterError for another)."""
+    if sampler not in ("auto", "fenwick"):
+        raise ParameterError(f"sampler = {sampler!r}: the paper's chain runs on 'fenwick' (or 'auto')")
+    return "fenwick"
+
+
+def sampler_for(sr: SeparableRates, sampler: str = "auto", process: str = "pairs") -> str:
+    """The sampler used for rates ``sr`` (the paper's chain: :func:`paper_sampler`): ``"slots"`` (O(1) expected per hop) when W_out and
     W_in are ``g m^beta`` on m >= 1 with 0 <= beta <= 1 (the unbiased, biased and power
     models, power for beta <= 1); ``"bands"`` (O(1) expected) and ``"fenwick"``
     (O(log k_max)) for any separable rates. ``"auto"`` takes the one that ran fastest side
@@ -191,6 +199,8 @@ def sampler_for(sr: SeparableRates, sampler: str = "auto") -> str:
     is short; else Fenwick. O(N) for the shapes of the rates."""
     if sampler not in SAMPLERS:
         raise ParameterError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
+    if process == "paper":
+        return paper_sampler(sampler)
     shapes = exponents(sr)
     fits = all(b is not None and 0.0 <= b <= 1.0 for b in shapes)
     if sampler == "slots" and not fits:
@@ -231,10 +241,9 @@ class Hopper:
         if not self.rs.any():
             self.rs[0] = 1
         sr = separable(model, N, M)
-        if process == "paper":  # the Fenwick kernel draws the paper's chain too
-            self.sampler = Fenwick(sr, N, M, n, paper=True)
-        else:
-            self.sampler = KINDS[sampler_for(sr, sampler)](sr, N, M, n)
+        kind = sampler_for(sr, sampler, process)
+        # the Fenwick kernel draws the paper's chain too
+        self.sampler = Fenwick(sr, N, M, n, paper=True) if process == "paper" else KINDS[kind](sr, N, M, n)
         self.c = self.sampler.c
 
     @property
@@ -321,8 +330,8 @@ def simulate(rates, N: int, M: int, hops: int, *, beta: float | None = None,
         raise ParameterError(f"sampler = {sampler!r}: must be one of {', '.join(SAMPLERS)}")
     if process not in PROCESSES:
         raise ParameterError(f"process = {process!r}: must be one of {', '.join(PROCESSES)}")
-    if process == "paper" and sampler not in ("auto", "fenwick"):
-        raise ParameterError(f"sampler = {sampler!r}: the paper's chain runs on 'fenwick' (or 'auto')")
+    if process == "paper":
+        paper_sampler(sampler)
     model = make(rates, beta).bind(N, M)
     rng = generator(rng)
     m = np.arange(N + 1)

@@ -104,12 +104,8 @@ class Process:
         """The Gillespie sampler ``run`` uses (``params.sampler``, or the one ``auto`` picks);
         a ParameterError if these rates cannot use the one asked for."""
         try:
-            if self.params["process"] == "paper":
-                if self.params["sampler"] not in ("auto", "fenwick"):
-                    raise ValueError(f"sampler = {self.params['sampler']!r}: the paper's chain runs on "
-                                     "'fenwick' (or 'auto')")
-                return "fenwick"
-            return sampler_for(separable(self.model, self.N, self.M), self.params["sampler"])
+            return sampler_for(separable(self.model, self.N, self.M), self.params["sampler"],
+                               self.params["process"])
         except ValueError as err:
             raise ParameterError(f"params: {err}") from None
 

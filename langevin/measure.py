@@ -237,7 +237,9 @@ def run(sim, observe, *, duration: float, burn_in: float = 0.0, sample_every: fl
     found = observers(sim, obs, n_chunks)
 
     def measured():
-        out = {name: o.result() for name, o in found.items() if name != "_trajectories"}
+        # only the observables asked for (a helper observer, e.g. a histogram that tails fits,
+        # gives its result through the one that needs it)
+        out = {name: found[name].result() for name in obs if name in found}
         tr = found.get("_trajectories")
         if tr is not None and len(tr.ts) > 2:
             if "msd" in obs:
