@@ -19,6 +19,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy import optimize
 
+from granukin.langevin.workspace import work
+
 from .rates import RateError, RateModel, make
 
 
@@ -54,9 +56,15 @@ def _cumsum(x: np.ndarray, start: float = 0.0) -> np.ndarray:
     """``start, start + x[0], ...``: cumulative sums within blocks of 1024 and of the blocks'
     totals, so that round-off grows as ~sqrt(1024) + sqrt(n / 1024) ulp, not sqrt(n)."""
     n, B = x.size, 1024
-    blocks = np.cumsum(np.pad(x, (0, -n % B)).reshape(-1, B), axis=1)
+    padded = work("cumsum", (n + -n % B,))
+    padded[:n], padded[n:] = x, 0.0
+    blocks = np.cumsum(padded.reshape(-1, B), axis=1, out=padded.reshape(-1, B))
     offsets = start + np.concatenate(([0.0], np.cumsum(blocks[:-1, -1])))
-    return np.concatenate(([start], (blocks + offsets[:, None]).ravel()[:n]))
+    out = np.empty(n + 1)
+    out[0] = start
+    np.add(blocks, offsets[:, None], out=blocks)
+    out[1:] = padded[:n]
+    return out
 
 
 def log_weights(rates: RateModel, N: int, M: int, P0: float, mu: float,
@@ -103,15 +111,22 @@ def _moments(y: np.ndarray, m: np.ndarray, mb: np.ndarray | None = None) -> list
     top = y[j]
     y -= top
     e = np.exp(np.maximum(y, FLOOR, out=y), out=y)
-    d = m - m[j]
+    d, ed = np.subtract(m, m[j], out=work("moments d", m.shape)), work("moments ed", m.shape)
     Q = e.sum()
-    ed = e * d
+    np.multiply(e, d, out=ed)
     d1 = ed.sum() / Q
-    out = [top + np.log(Q), m[j] + d1, max((ed * d).sum() / Q - d1 * d1, 0.0)]
+    out = [top + np.log(Q), m[j] + d1, max(np.multiply(ed, d, out=d).sum() / Q - d1 * d1, 0.0)]
     if mb is not None:
-        b1 = (e * mb).sum() / Q
-        out += [b1, (ed * mb).sum() / Q - d1 * b1]
+        b1 = np.multiply(e, mb, out=d).sum() / Q
+        out += [b1, np.multiply(ed, mb, out=d).sum() / Q - d1 * b1]
     return out
+
+
+def _affine(b: np.ndarray, t: float, m: np.ndarray) -> np.ndarray:
+    """``b + t m`` in a work array of this thread (overwritten by the next call)."""
+    y = np.multiply(m, t, out=work("affine", m.shape))
+    y += b
+    return y
 
 
 def _start(logf: np.ndarray, mean: float, first: int) -> float:
@@ -123,18 +138,36 @@ def _start(logf: np.ndarray, mean: float, first: int) -> float:
     return float(np.log(r) - (slope if np.isfinite(slope) else 0.0))
 
 
+def _coarse(n: int):
+    """Every point below WINDOW and every 64th past it (the midpoints of runs of 64): the
+    indices into 0..n-1 and the log of each one's weight (0 or log 64). A Newton solve on
+    these first, then on all n points, takes one or two passes of the n."""
+    keep = np.r_[0:WINDOW, np.arange(WINDOW + 31, n, 64)]
+    return keep, np.where(keep < WINDOW, 0.0, np.log(64.0))
+
+
 def _tilt(logf: np.ndarray, lam: float, s0: float | None = None) -> float:
     """``log z`` such that the law ``f(m) z^m`` has mean ``lam`` (Newton on log z, bracketed,
-    to 1e-13 and one step more), from ``s0`` or from :func:`_start`."""
+    to 1e-13 and one step more), from ``s0`` or from :func:`_start`; past 4 WINDOW points
+    first to 1e-9 on :func:`_coarse`'s."""
     m = np.arange(logf.size, dtype=float)
     top = np.flatnonzero(np.isfinite(logf))[-1]
     if lam >= top:
         raise RateError(f"lambda = {lam:.6g}: the rates reach occupancies only up to {top:g}")
-    lo, hi = -np.inf, np.inf
     s = _start(logf, lam, 0) if s0 is None else s0
+    if logf.size > 4 * WINDOW:
+        keep, weight = _coarse(logf.size)
+        s = _newton_tilt(logf[keep] + weight, m[keep], lam, s, 1e-9)
+    return _newton_tilt(logf, m, lam, s, 1e-13)
+
+
+def _newton_tilt(logf, m, lam, s, tol):
+    """Newton on log z for the weights ``e^logf`` at the points m, bracketed, from s to
+    ``tol`` (relative) and one step more."""
+    lo, hi = -np.inf, np.inf
     for _ in range(200):
-        _, mean, var = _moments(logf + s * m, m)
-        if abs(mean - lam) <= 1e-13 * max(lam, 1.0):  # and its last Newton step
+        _, mean, var = _moments(_affine(logf, s, m), m)
+        if abs(mean - lam) <= tol * max(lam, 1.0):  # and its last Newton step
             return s + ((lam - mean) / var if var > 0 else 0.0)
         lo, hi = (s, hi) if mean < lam else (lo, s)
         s = _bracketed(s, (lam - mean) / var if var > 0 else np.sign(lam - mean), lo, hi)
@@ -197,7 +230,7 @@ def _separable(model, N, M, uses_mu):
     normaliser ``M mu P0 e^A <m^mu_beta> = 1`` fix ``(P0, mu)`` at each ``t`` (Newton, O(1)
     a step: the rates at k = 0, 1, 2), and the mean ``(1 - P0) <m> = lambda`` fixes ``t``:
     Newton in t, one O(n) pass of moments a step, the derivative through the implicit
-    ``(P0, mu)(t)``; past 4 WINDOW first on every 64th point of the tail; on the window 0..n
+    ``(P0, mu)(t)``; past 4 WINDOW first on :func:`_coarse`'s points; on the window 0..n
     grown (:func:`_next_window`) until the law is below e^-700 at its end. The caller
     checks the law of the rates themselves at the solution (``TOL``)."""
     lam = N / M
@@ -229,7 +262,7 @@ def _separable(model, N, M, uses_mu):
         """``G = log((1 - P0) <m> / lambda)`` at tilt t with ``x = (logit P0, log mu)``
         solved from normalisation and normaliser (from ``x``); dG/dt, x, and D, a. ``grid``:
         ``(b, m, m^mu_beta)`` at m >= 1 (``b`` with the log of each point's weight)."""
-        lQ, mean, var, *mo = _moments(grid[0] + t * grid[1], grid[1], grid[2] if uses_mu else None)
+        lQ, mean, var, *mo = _moments(_affine(grid[0], t, grid[1]), grid[1], grid[2] if uses_mu else None)
         de_dt = np.array([mean] + ([mean + mo[1] / mo[0]] if uses_mu else []))
         last = False
         for _ in range(50):
@@ -280,9 +313,9 @@ def _separable(model, N, M, uses_mu):
     x = np.array([np.log(P0 / (1.0 - P0)), np.log(mu)][:1 + uses_mu])
     while True:
         grid = (b[1:], m[1:], mb[1:])
-        if n > 4 * WINDOW:  # first on every 64th point past WINDOW (midpoints, weight 64)
-            keep = np.r_[0:WINDOW, np.arange(WINDOW + 31, n, 64)]
-            coarse = (b[1:][keep] + np.where(keep < WINDOW, 0.0, np.log(64.0)), m[1:][keep], mb[1:][keep])
+        if n > 4 * WINDOW:  # first on the coarse points
+            keep, weight = _coarse(n)
+            coarse = (b[1:][keep] + weight, m[1:][keep], mb[1:][keep])
             now = state(t, x, coarse)
             if now is not None:
                 t, now = newton(t, now, coarse, 1e-9)
@@ -301,7 +334,7 @@ def _separable(model, N, M, uses_mu):
         t = min(t + c - c0, 0.0)  # the same law, but not rising at the new end
         m, mb = np.arange(n + 1, dtype=float), model.mu_weights(n)
     P0, mu = 1.0 / (1.0 + np.exp(-x[0])), (np.exp(x[1]) if uses_mu else 1.0)
-    return P0, mu, {"n": n, "s": t - now[3]}
+    return P0, mu, {"n": n, "s": t - now[3], "y": y}
 
 
 def _hybr(model, N, M, uses_mu):
@@ -345,8 +378,9 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     Law
         ``P`` on m = 0..N, and ``P0``, ``z``, ``mu``. Rates separable in the state (all the
         built-in models): Newton in log z, ``(P0, mu)`` solved at each step (:func:`_separable`),
-        3-4 O(n) passes at the largest window and two evaluations of the rates there; the
-        law of the rates themselves at that state is kept if self-consistent to ``TOL``.
+        3-4 O(n) passes at the largest window and one evaluation of the rates there; its
+        law (where the form is sympy's, else the law of the rates themselves at that state,
+        two evaluations more) is kept if self-consistent to ``TOL``.
         Other rates: scipy's hybr, ~20 laws of O(N) each (:func:`_hybr`). n: the window
         past which the law is below e^-700 of its largest (those terms are set to 0: < n
         e^-700 ~ 1e-298 of the mass).
@@ -364,7 +398,11 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     fast = _separable(model, N, M, uses_mu) if N > 1 else None
     if fast is not None:
         P0, mu, hint = fast
-        P, s = _law(model, N, M, P0, mu, hint)
+        y = hint.pop("y")
+        if model.separated:  # (sep) holds symbolically: its law is the rates' own
+            P, s = np.pad(_normalised(y), (0, N - hint["n"])), hint["s"]
+        else:
+            P, s = _law(model, N, M, P0, mu, hint)
         mb = model.mu_weights(hint["n"]) if uses_mu else None
         if np.max(np.abs(_residual(P, P0, mu, M, mb))) <= TOL:
             return Law(m, P, float(P[0]), float(np.exp(s)), float(mu))

@@ -136,6 +136,7 @@ class RateModel:
                                                          modules="numpy")) for g in (P0_, mu_)]
             else:
                 self._d[label] = [_central(fun, 1), _central(fun, 2)]
+        self._factors, self._common = _factors((self.expr_in, self.expr_out))
 
     # -- evaluation ----------------------------------------------------------------
     def w_in(self, m, P0, mu, N, M) -> np.ndarray:
@@ -174,6 +175,12 @@ class RateModel:
         return 1.0 / (M * np.dot(P, self.mu_weights(P.size - 1)))
 
     @property
+    def separated(self) -> bool:
+        """Whether both rates are ``g(P0, mu) h(m)`` at m >= 1, one g each, as sympy writes
+        them (the form of ``mean_field._separable``)."""
+        return self._common
+
+    @property
     def uses_P0(self) -> bool:
         """Whether the rates depend on the state through ``P0`` (decided numerically)."""
         return getattr(self, "_uses_P0", True)
@@ -185,8 +192,10 @@ class RateModel:
         Checks, before any work: finite values; ``W_out(m) > 0`` for ``0 < m <= N`` and
         ``W_in(m) >= 0`` with ``W_in(0) > 0``; and the landing normalisation of eq. (norm),
         ``sum_m W_in(m) M P_m = 1``, on test laws of mean ``lambda = N/M`` (Poisson and
-        geometric, and the state with all boxes at the mean). Raises :class:`RateError`
-        naming the condition that fails.
+        geometric). Raises :class:`RateError` naming the condition that fails. Cost: the
+        rates on m = 0..N at P0 = 0 and at the geometric law; at the other states checked
+        (P0 = 1/2 and 1 - 1/M) rates of the form ``g(P0, mu) h(m)`` in each branch (all the
+        built-in ones) are checked through ``g`` alone, O(1), others on m = 0..N again.
         """
         if N < 1 or M < 1:
             raise RateError(f"N = {N}, M = {M}: both must be integers >= 1")
@@ -195,34 +204,27 @@ class RateModel:
         grid = np.array([0.0, 0.5, 1.0 - 1.0 / max(M, 2)])
         uses = False
         mus = sorted({1.0 / max(N, 1), 1.0 / max(lam * M, 1.0)})   # one value unless N/M*M rounds
+        refs = {}
         for P0 in grid:
             for mu in mus:
-                win = self.w_in(m, P0, mu, N, M)
-                wout = self.w_out(m, P0, mu, N, M)
-                if not (np.all(np.isfinite(win)) and np.all(np.isfinite(wout))):
-                    bad = int(np.flatnonzero(~(np.isfinite(win) & np.isfinite(wout)))[0])
-                    raise RateError(f"rates {self.name!r}: W_in or W_out is not finite at m = {bad}, "
-                                    f"P0 = {P0:.3g} (N = {N}, M = {M})")
-                if np.any(win < 0):
-                    bad = int(np.flatnonzero(win < 0)[0])
-                    raise RateError(f"rates {self.name!r}: W_in({bad}) = {win[bad]:.3g} < 0 at P0 = "
-                                    f"{P0:.3g}; rates must be >= 0")
-                if win[0] <= 0 and N > 0:
-                    raise RateError(f"rates {self.name!r}: W_in(0) = {win[0]:.3g} at P0 = {P0:.3g}; "
-                                    "it must be > 0 (empty boxes must be reachable)")
-                if np.any(wout[1:] <= 0):
-                    bad = int(np.flatnonzero(wout[1:] <= 0)[0]) + 1
-                    raise RateError(f"rates {self.name!r}: W_out({bad}) = {wout[bad]:.3g} at P0 = "
-                                    f"{P0:.3g}; it must be > 0 for 0 < m <= N")
-            if P0 == grid[0]:
-                ref_in, ref_out = win, wout
-            uses |= not all(np.array_equal(w, ref) or np.allclose(w, ref, rtol=1e-13, atol=0)
-                            for w, ref in ((win, ref_in), (wout, ref_out)))
+                if mu in refs:
+                    same = self._rescaled(refs[mu], P0, mu, N, M)
+                    if same is not None:
+                        uses |= not same
+                        continue
+                win, wout = self.w_in(m, P0, mu, N, M), self.w_out(m, P0, mu, N, M)
+                self._check(win, wout, P0, N, M)
+                if mu in refs:
+                    ref_in, ref_out = refs[mu][1:3]
+                    uses |= not all(np.array_equal(w, ref) or np.allclose(w, ref, rtol=1e-13, atol=0)
+                                    for w, ref in ((win, ref_in), (wout, ref_out)))
+                else:
+                    refs[mu] = (P0, win, wout, max(np.max(np.abs(win)), np.max(np.abs(wout))))
         self._uses_P0 = uses
         if M > 1 and N > 1:
-            for label, P in _test_laws(N, M):
-                mu = self.mu(P, M)
-                s = M * np.dot(self.w_in(m[:P.size], P[0], mu, N, M), P)
+            for label, k, P in _test_laws(N, M):
+                mu = 1.0 if self.mu_beta is None else 1.0 / (M * np.dot(P, _powers(k, self.mu_beta)))
+                s = M * np.dot(self.w_in(k, P[0], mu, N, M), P)
                 if abs(s - 1.0) > 1e-6:
                     raise RateError(
                         f"rates {self.name!r} violate the landing normalisation of eq. (norm): "
@@ -230,29 +232,96 @@ class RateModel:
                         f"lambda = {lam:.4g} (N = {N}, M = {M})")
         return self
 
+    def _check(self, win, wout, P0, N, M):
+        """The pointwise conditions of :meth:`bind` on the rates ``win``, ``wout`` at m = 0..N."""
+        if not (np.all(np.isfinite(win)) and np.all(np.isfinite(wout))):
+            bad = int(np.flatnonzero(~(np.isfinite(win) & np.isfinite(wout)))[0])
+            raise RateError(f"rates {self.name!r}: W_in or W_out is not finite at m = {bad}, "
+                            f"P0 = {P0:.3g} (N = {N}, M = {M})")
+        if np.any(win < 0):
+            bad = int(np.flatnonzero(win < 0)[0])
+            raise RateError(f"rates {self.name!r}: W_in({bad}) = {win[bad]:.3g} < 0 at P0 = "
+                            f"{P0:.3g}; rates must be >= 0")
+        if win[0] <= 0 and N > 0:
+            raise RateError(f"rates {self.name!r}: W_in(0) = {win[0]:.3g} at P0 = {P0:.3g}; "
+                            "it must be > 0 (empty boxes must be reachable)")
+        if np.any(wout[1:] <= 0):
+            bad = int(np.flatnonzero(wout[1:] <= 0)[0]) + 1
+            raise RateError(f"rates {self.name!r}: W_out({bad}) = {wout[bad]:.3g} at P0 = "
+                            f"{P0:.3g}; it must be > 0 for 0 < m <= N")
+
+    def _rescaled(self, ref, P0, mu, N, M):
+        """Whether the rates at ``P0`` equal those at the checked ``ref = (P0', W_in, W_out,
+        max |W|)``, where each branch's ``W = g(P0, mu) h(m)`` moves by ``g(P0)/g(P0') > 0``
+        (signs and finiteness kept, so the checks hold); None where that is not known (a
+        branch not of that form, g(P0') = 0, a ratio <= 0 or overflowing)."""
+        if self._factors is None:
+            return None
+        same = True
+        for g in self._factors:
+            g0, g1 = float(g(ref[0], mu, N, M)), float(g(P0, mu, N, M))
+            ratio = g1 / g0 if np.isfinite(g0) and np.isfinite(g1) and g0 != 0 else np.nan
+            if not (ratio > 0 and np.isfinite(ratio * ref[3])):
+                return None
+            same &= abs(ratio - 1.0) <= 1e-13
+        return same
+
+
+def _factors(exprs) -> tuple[list | None, bool]:
+    """For each branch of the rates ``exprs`` (a Piecewise's pieces, or the expression) the
+    factor ``g(P0, mu, N, M)`` in ``branch = g h(m, N, M)`` (sympy's separatevars), as
+    functions, or None where a branch is not of that form or a condition uses P0 or mu; and
+    whether each rate has one such g, up to a constant, at every m >= 1 (the form (sep) of
+    ``mean_field._separable``: only a branch at ``Eq(m, 0)`` may differ)."""
+    out, common = [], True
+    for expr in exprs:
+        if expr is None:
+            return None, False
+        pieces = expr.args if isinstance(expr, sp.Piecewise) else ((expr, sp.true),)
+        first = None
+        for piece, cond in pieces:
+            parts = sp.separatevars(piece, symbols=[m_, P0_, mu_], dict=True)
+            if parts is None or cond.free_symbols & {P0_, mu_}:
+                return None, False
+            g = parts["coeff"] * parts[P0_] * parts[mu_]
+            out.append(sp.lambdify((P0_, mu_, N_, M_), g, modules="numpy"))
+            if cond == sp.Eq(m_, 0) or g == 0:
+                continue
+            first = g if first is None else first
+            common &= not (sp.simplify(g / first).free_symbols & {P0_, mu_})
+    return out, common
+
+
+def _powers(k: np.ndarray, beta: float) -> np.ndarray:
+    """``k^beta`` with 0 at k = 0 (the normaliser's weights, as ``mu_weights``)."""
+    out = np.zeros(k.size)
+    out[k > 0] = k[k > 0] ** beta
+    return out
+
 
 def _test_laws(N: int, M: int):
-    """Laws with mean N/M and P_N = 0, on which eq. (norm) must hold, on m = 0..n where
-    n <= N is where both are below e^-740 (zero in double precision)."""
-    from scipy.stats import poisson
+    """Laws with mean N/M and P_N = 0 on which eq. (norm) must hold, as ``(label, k, P)``:
+    the points k (m = 0 first) where the law is not zero in double precision, and P there.
+    Geometric on m = 0..n, n <= N where it falls below e^-740; Poisson on m = 0 and the
+    window around lambda where its log is above -745."""
+    from scipy.special import gammaln
     lam = N / M
     n = min(N, int(740 * (lam + 1)) + 10)
-    m = np.arange(n + 1, dtype=float)
-    geo = (lam / (1 + lam)) ** m
-    poi = poisson.pmf(m, lam)
-    for label, P in (("geometric", geo), ("Poisson", poi)):
-        if n == N:
+    k = np.arange(n + 1, dtype=float)
+    geo = np.exp(k * np.log(lam / (1 + lam)))
+    # beyond lam - x or lam + y the Poisson tail is below e^-745 (Chernoff: e^(-x^2/(2 lam))
+    # below; e^(-lam h(y/lam)), h(u) = (1 + u) log(1 + u) - u >= min(3u^2/8, 0.386 u), above)
+    lo = int(max(1, lam - np.sqrt(1490 * lam) - 10))
+    hi = int(min(n, lam + max(np.sqrt(1987 * lam), 1930) + 10))
+    window = np.r_[0.0, np.arange(lo, hi + 1, dtype=float)]
+    poi = np.exp(window * np.log(lam) - lam - gammaln(window + 1))
+    for label, k, P in (("geometric", k, geo), ("Poisson", window, poi)):
+        if k[-1] == N:
             P[-1] = 0.0
-        yield label, _fix_mean(P / P.sum(), lam)
-
-
-def _fix_mean(P: np.ndarray, lam: float) -> np.ndarray:
-    """Rescale ``P_m, m >= 1`` and ``P_0`` so that the mean is exactly ``lam``."""
-    mean = np.dot(np.arange(P.size), P)
-    P = P.copy()
-    P[1:] *= lam / mean
-    P[0] = 1.0 - P[1:].sum()
-    return P
+        P = P / P.sum()
+        P[1:] *= lam / np.dot(k, P)          # the mean exactly lambda
+        P[0] = 1.0 - P[1:].sum()
+        yield label, k, P
 
 
 # ---------------------------------------------------------------------------------

@@ -13,9 +13,7 @@ The thread count is numba's (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads
 """
 from __future__ import annotations
 
-import math
 import os
-import threading
 from concurrent.futures import ThreadPoolExecutor
 
 import numba
@@ -23,6 +21,7 @@ import numpy as np
 from numba import njit, prange
 
 from granukin.langevin.rng import seed_sequence
+from granukin.langevin.workspace import work
 
 from . import _kernels
 
@@ -38,21 +37,6 @@ PARALLEL_MIN = 32768
 NOISE_BLOCK = 65536
 
 _pools: dict[int, ThreadPoolExecutor] = {}
-_local = threading.local()
-
-
-def work(name: str, shape: tuple[int, ...], dtype=np.float64) -> np.ndarray:
-    """This thread's work array ``name`` of ``shape``, kept between calls (valid until the
-    thread asks for ``name`` again): fresh arrays of 1e5 doubles at every force evaluation
-    cost page faults and unmapping, ~40 % of a sorted step at N = 1e5."""
-    store = _local.__dict__.setdefault("arrays", {})
-    size = math.prod(shape)
-    a = store.get(name)
-    if a is None or a.dtype != dtype or not size <= a.size <= 4 * size + 4096:
-        a = store[name] = np.empty(size, dtype)
-    return a[:size].reshape(shape)
-
-
 def threads(n: int) -> int:
     """Threads for n particles: numba's thread count, 1 below :data:`PARALLEL_MIN`."""
     return numba.get_num_threads() if n >= PARALLEL_MIN else 1

@@ -340,3 +340,14 @@ def test_separable_rates_take_the_fast_solve_and_others_hybr(monkeypatch):
     assert abs(mean_field._residual(P, fast[0], 1.0, 100, None)[0]) > 1e-6
     boxes.stationary(NONSEP, 1000, 100)
     assert len(calls) == 1
+
+
+@pytest.mark.parametrize("rates, beta, N, M", [("biased", None, 3000, 100), ("power", 1.5, 20000, 100),
+                                               ("power", 0.5, 10 ** 5, 1000)])
+def test_the_separable_solve_keeps_the_law_of_the_rates(rates, beta, N, M):
+    """For rates g(P0, mu) h(m) (sympy's form) the solve keeps its own law, built from the
+    rates at its first state; the law of the rates at the solved state is the same to
+    round-off (~1e-14 of the largest term; the tail ~1e-13 relative)."""
+    law = boxes.stationary(rates, N, M, beta=beta)
+    P, s = mean_field._law(boxes.make(rates, beta).bind(N, M), N, M, law.P0, law.mu)
+    assert np.abs(P - law.P).max() < 1e-13 * P.max() and abs(s - np.log(law.z)) < 1e-13

@@ -80,3 +80,51 @@ def test_power_model_normalised_and_positive(beta, N, M):
     assert abs(M * np.dot(model.w_in(m, P[0], mu, N, M), P) - 1) < 1e-12
     assert np.all(model.w_out(m[1:], P[0], mu, N, M) > 0)
     assert np.all(model.w_in(m[:-1], P[0], mu, N, M) > 0)
+
+
+def test_a_sign_that_flips_with_P0_is_found_past_the_first_state():
+    """bind checks the states P0 = 1/2 and 1 - 1/M through each branch's factor g(P0):
+    where g changes sign it evaluates the rates there, and names the failure."""
+    rates = {"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - 2*P0)*m/N, True))", "W_out": "m/N"}
+    with pytest.raises(RateError, match=r"W_in\(1\) = .* < 0 at P0 = 0\.9"):
+        boxes.make(rates).bind(30, 10)
+
+
+@pytest.mark.parametrize("rates, beta, uses", [("unbiased", None, False), ("biased", None, True),
+                                               ("power", 0.5, True),
+                                               ({"W_in": "1/M", "W_out": "m*M/N**2 + (1 - M/N)/M"}, None, False)])
+def test_dependence_on_P0_is_decided_by_the_factors(rates, beta, uses):
+    model = boxes.make(rates, beta)
+    assert model.separated
+    assert model.bind(300, 100).uses_P0 is uses
+
+
+@pytest.mark.parametrize("W_in, separated", [
+    ("Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, m < 5), (3*(1 - P0)*m**2/N, True))", True),
+    ("Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, m < 5), ((1 - P0)**2*m/N, True))", False),
+    ("(1 - P0)*m/N + P0/M", False),
+])
+def test_separated_means_one_factor_at_every_occupied_m(W_in, separated):
+    """The mean-field law's fast solve keeps its own law only for rates g(P0, mu) h(m) with
+    one g at all m >= 1 (a branch at m = 0 apart)."""
+    assert RateModel("user", W_in, "m/N").separated is separated
+
+
+@pytest.mark.parametrize("lam", [0.01, 1.0, 10.0, 2000.0, 1e4])
+def test_the_poisson_test_law_is_whole_on_its_window(lam):
+    """The Poisson test law is computed on m = 0 and a window around lambda; outside it the
+    pmf is 0 in double precision (below e^-745)."""
+    from scipy.stats import poisson
+
+    from granukin.boxes.rates import _test_laws
+    M = 1000 if lam < 100 else 100
+    N = int(round(lam * M))
+    (_, kg, geo), (_, k, P) = _test_laws(N, M)
+    full = poisson.pmf(np.arange(N + 1), lam)
+    outside = np.setdiff1d(np.arange(N + 1), k.astype(int))
+    assert np.all(full[outside] == 0.0)
+    full[N] = 0.0
+    full /= full.sum()
+    assert np.allclose(P[1:], full[k[1:].astype(int)], rtol=1e-9, atol=0)
+    for kk, law in ((kg, geo), (k, P)):
+        assert abs(law.sum() - 1) < 1e-13 and abs(np.dot(kk, law) - lam) < 1e-12 * max(lam, 1)
