@@ -17,11 +17,12 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 import numpy as np
+import sympy as sp
 from scipy import optimize
 
 from granukin.langevin.workspace import work
 
-from .rates import RateError, RateModel, make
+from .rates import M_, N_, P0_, RateError, RateModel, m_, make, mu_
 
 
 @dataclass
@@ -217,6 +218,22 @@ def _residual(P, P0, mu, M, mb):
     return np.array(r if mb is None else r + [np.log(M * (P[:mb.size] * mb).sum() * mu)])
 
 
+def _end_steps(model):
+    """For rates of sympy's separable form: one function of ``(P0, mu, N, M)`` giving the
+    steps ``log(W_in(k) / W_out(k+1))`` at k = 0, 1 and their derivatives in P0 and in mu
+    (6 numbers; for N > 2, where the imposed zeros W_in(N), W_out(0) are not among them);
+    None for other rates. A call on floats costs microseconds, the vectorised rates ~0.1 ms."""
+    if not model.separated:
+        return None
+    out = [[], [], []]
+    for k in (0, 1):
+        win, wout = model.expr_in.subs(m_, k), model.expr_out.subs(m_, k + 1)
+        out[0].append(sp.log(win / wout))
+        for row, g in zip(out[1:], (P0_, mu_)):
+            row.append(sp.diff(win, g) / win - sp.diff(wout, g) / wout)
+    return sp.lambdify((P0_, mu_, N_, M_), out[0] + out[1] + out[2], modules="numpy")
+
+
 def _separable(model, N, M, uses_mu):
     """Self-consistent ``(P0, mu, hint)`` for rates separable in the state (all the built-in
     models); None where a solve fails. Where ``W(m) = g(P0, mu) h(m)`` at m >= 1, the steps
@@ -232,13 +249,18 @@ def _separable(model, N, M, uses_mu):
     Newton in t, one O(n) pass of moments a step, the derivative through the implicit
     ``(P0, mu)(t)``; past 4 WINDOW first on :func:`_coarse`'s points; on the window 0..n
     grown (:func:`_next_window`) until the law is below e^-700 at its end. The caller
-    checks the law of the rates themselves at the solution (``TOL``)."""
+    checks that the law is self-consistent (``TOL``)."""
     lam = N / M
     P0, mu = 1.0 / (1.0 + lam), (1.0 / (M * lam ** model.mu_beta) if uses_mu else 1.0)
     k = np.array([0.0, 1.0])
+    symbolic = _end_steps(model) if N > 2 else None
 
     def ends(P0, mu):
         """``log(W_in(k) / W_out(k+1))``, k = 0, 1, and their derivatives in P0 and mu."""
+        if symbolic is not None:
+            with np.errstate(divide="ignore", invalid="ignore"):
+                v = np.array(symbolic(P0, mu, N, M), dtype=float)
+            return v[:2], [v[2:4], v[4:]]
         win, wout = model.w_in(k, P0, mu, N, M), model.w_out(k + 1, P0, mu, N, M)
         din, dout = model.d_in(k, P0, mu, N, M), model.d_out(k + 1, P0, mu, N, M)
         with np.errstate(divide="ignore", invalid="ignore"):

@@ -351,3 +351,20 @@ def test_the_separable_solve_keeps_the_law_of_the_rates(rates, beta, N, M):
     law = boxes.stationary(rates, N, M, beta=beta)
     P, s = mean_field._law(boxes.make(rates, beta).bind(N, M), N, M, law.P0, law.mu)
     assert np.abs(P - law.P).max() < 1e-13 * P.max() and abs(s - np.log(law.z)) < 1e-13
+
+
+@pytest.mark.parametrize("rates, beta", [("biased", None), ("power", 0.0), ("power", 1.5), ("power", 1.95),
+                                         ({"W_in": "Piecewise((1/M, Eq(m, 0)), ((1 - P0)*m/N, True))",
+                                           "W_out": "m/N"}, None)])
+def test_the_end_steps_in_sympy_are_the_rates(rates, beta):
+    """The separable solve's (P0, mu) Newton takes the steps at k = 0, 1 and their
+    derivatives from one sympy function: the rates' own values and derivatives to round-off."""
+    N, M = 1000, 30
+    model = boxes.make(rates, beta).bind(N, M)
+    fun, k = mean_field._end_steps(model), np.array([0.0, 1.0])
+    for P0, mu in [(0.1, 1e-3), (0.5, 0.02), (0.93, 7.0)]:
+        v = np.array(fun(P0, mu, N, M), dtype=float)
+        win, wout = model.w_in(k, P0, mu, N, M), model.w_out(k + 1, P0, mu, N, M)
+        din, dout = model.d_in(k, P0, mu, N, M), model.d_out(k + 1, P0, mu, N, M)
+        want = np.r_[np.log(win / wout), din[0] / win - dout[0] / wout, din[1] / win - dout[1] / wout]
+        assert np.allclose(v, want, rtol=1e-14, atol=1e-15 * np.abs(want).max())
