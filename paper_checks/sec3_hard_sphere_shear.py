@@ -69,20 +69,29 @@ SHELLS = 20                 # the largest |m|^2 kept
 SEED = 2410
 
 
+def sonine(r: float = R, d: int = D) -> dict:
+    """The cooling state's first Sonine numbers (Brey, Dufty, Kim and Santos 1998): a2
+    (van Noije-Ernst), zeta* = (d + 2)(1 - r^2)(1 + 3 a2/16)/(4 d), the shear viscosity
+    eta* = 1/(nu_eta* - zeta*/2), nu_eta* = (3 - 3 r + 2 d)(1 + r)(1 - a2/32)/(4 d)."""
+    a2 = a2_cooling(d, r)
+    zeta = (d + 2) * (1 - r * r) * (1 + 3 * a2 / 16) / (4 * d)
+    nu_eta = (3 - 3 * r + 2 * d) * (1 + r) * (1 - a2 / 32) / (4 * d)
+    return {"a2": a2, "zeta": zeta, "eta": 1.0 / (nu_eta - zeta / 2)}
+
+
 def critical_k(r: float = R, phi: float = PHI, sigma: float = SIGMA, eta_star: bool = True, d: int = D) -> float:
     """k_c of the cooling state (module docstring) in d = 2 or 3: nu0 = n T / eta0 with
     Enskog's chi, eta0 = (d + 2) Gamma(d/2) sqrt(T) / (8 pi^((d-1)/2) sigma^(d-1)) (2D:
-    nu0 = 2 sqrt(pi) n sigma chi sqrt(T)), zeta* = (d + 2)(1 - r^2)(1 + 3 a2/16)/(4 d);
+    nu0 = 2 sqrt(pi) n sigma chi sqrt(T)), zeta* and eta* of :func:`sonine`;
     ``eta_star=False``: the elastic viscosity (eta* = 1) and no Sonine correction of zeta."""
     n = phi / (ball_volume(d) * (sigma / 2) ** d)
     eta0 = (d + 2) * math.gamma(d / 2) / (8 * math.pi ** ((d - 1) / 2) * sigma ** (d - 1))
     nu0_sq_over_T = (n * contact_value(d, phi) / eta0) ** 2
-    a2 = a2_cooling(d, r) if eta_star else 0.0
-    zeta = (d + 2) * (1 - r * r) * (1 + 3 * a2 / 16) / (4 * d)
-    eta = 1.0
     if eta_star:
-        nu_eta = (3 - 3 * r + 2 * d) * (1 + r) * (1 - a2 / 32) / (4 * d)
-        eta = 1.0 / (nu_eta - zeta / 2)
+        first = sonine(r, d)
+        zeta, eta = first["zeta"], first["eta"]
+    else:
+        zeta, eta = (d + 2) * (1 - r * r) / (4 * d), 1.0
     return math.sqrt(zeta * nu0_sq_over_T / (2 * eta))
 
 
@@ -106,8 +115,10 @@ def shells(L: float):
     return k, perp, (ms ** 2).sum(axis=1).astype(int)
 
 
-def replica(N, L, s_grid, j):
-    """One cooling run: per sample s (measured), and per mode A_k and S_k."""
+def samples(N, L, s_grid, j):
+    """Replica j cooled on Haff's clock: an elastic gas (5 collisions per particle at r = 1
+    from the lattice start, centre-of-mass velocity removed) then restitution R, no bath; at
+    each s of ``s_grid`` the run, its T and s = ln(T0/T) measured."""
     hot = HardSpheres(d=D, N=N, L=L, sigma=SIGMA, r=1.0, tau=1.0, T_F=1.0, dt=1.0, thermostat="none",
                       T0=1.0, rng=np.random.SeedSequence([SEED, j]))
     hot.dt = 5.0 / enskog_frequency(D, N, L, SIGMA, 1.0)     # 5 collisions per particle
@@ -118,17 +129,23 @@ def replica(N, L, s_grid, j):
     sim.place(hot.x, v)
     T0 = float(np.sum(v * v)) / (N * D)
     t0 = 2 * D / ((1 - R * R) * enskog_frequency(D, N, L, SIGMA, T0))
-    k, perp, _ = shells(L)
-    s, A, S = [], [], []
     for target in s_grid:
         if target > 0:
             sim.dt = t0 * (math.exp(target / 2) - 1) - sim.t   # Haff's clock; no bath: one chunk
             sim.advance(1)
         T = float(np.sum(sim.v * sim.v)) / (N * D)
+        yield sim, T, math.log(T0 / T)
+
+
+def replica(N, L, s_grid, j):
+    """One cooling run (:func:`samples`): per sample s (measured), and per mode A_k and S_k."""
+    k, perp, _ = shells(L)
+    s, A, S = [], [], []
+    for sim, T, s_now in samples(N, L, s_grid, j):
         phase = np.exp(-1j * (sim.x @ k.T))
         A.append(np.abs(((sim.v @ perp.T) * phase).sum(axis=0)) ** 2 / (N * T))
         S.append(np.abs(phase.sum(axis=0)) ** 2 / N)
-        s.append(math.log(T0 / T))
+        s.append(s_now)
     return np.array(s), np.array(A), np.array(S)
 
 

@@ -135,3 +135,39 @@ def test_free_cooling_follows_haff_with_the_enskog_rate(d, N, seeds):
     assert np.all(np.abs(mean - 1.0) < 4 * se + allowance), (mean, se, allowance)
     # the Boltzmann rate (chi = 1) would be 8 % (2D) off by t0: the test sees Enskog's chi
     assert contact_value(d, phi) - 1.0 > 0.06
+
+
+def test_heat_mode_law():
+    """sec3_hard_sphere_clustering's linear longitudinal hydrodynamics: det B is the
+    docstring's -(c^2/2)((kappa - mu) k^2/zeta - 1/2), zero at the quoted k_h, where the
+    growing mode's rate crosses zero; as k -> 0 the rates are the cooling state's 0, -1/2,
+    1/2; the noise variance of Van Loan's exponential is the integral of e^(Bu) Q e^(B^H u)
+    (Simpson, 1e-9); the first Sonine conductivities reach the elastic ones as r -> 1."""
+    import numpy as np
+    from scipy.integrate import simpson
+    from scipy.linalg import expm
+
+    from granukin.paper_checks.sec3_hard_sphere_clustering import generator, heat_coefficients, propagate
+    th = heat_coefficients()
+    assert th["kh_over_kc"] == pytest.approx(0.551, abs=5e-4)
+    for ks in (0.05, 0.3, 1.7):
+        c2 = ks / (th["eta"] * th["zeta"])
+        heat = 4 / th["eta"] * ks / 2                        # (d + 2)/((d - 1) eta*) kappa_s/2, d = 2
+        det = -(c2 / 2) * (heat * (th["kappa"] - th["mu"]) - 0.5)
+        assert np.linalg.det(generator(ks)[0]) == pytest.approx(det, rel=1e-12)
+    kh2 = th["kh_over_kc"] ** 2
+    assert abs(np.linalg.det(generator(kh2)[0])) < 1e-14
+
+    def growth(ks):
+        return np.linalg.eigvals(generator(ks)[0]).real.max()
+    assert growth(0.98 * kh2) > 0 > growth(1.02 * kh2)
+    assert np.allclose(np.sort(np.linalg.eigvals(generator(1e-12)[0]).real), [-0.5, 0.0, 0.5], atol=1e-6)
+    for ks, s in ((0.2, 2.0), (0.6, 4.0)):
+        B, Q = generator(ks)
+        u = np.linspace(0.0, s, 2001)
+        rho = [(expm(B * t) @ Q @ expm(B * t).conj().T)[0, 0].real for t in u]
+        assert propagate(ks, s)[1] == pytest.approx(simpson(rho, x=u), rel=1e-9)
+        assert np.allclose(propagate(ks, s)[0], expm(B * s), rtol=1e-12, atol=1e-14)
+    near = heat_coefficients(r=1 - 1e-9)
+    assert near["kappa"] == pytest.approx(1.0, abs=1e-7) and near["mu"] == pytest.approx(0.0, abs=1e-7)
+    assert near["kh_over_kc"] == pytest.approx(0.5, abs=1e-7)   # sqrt((d - 1)/(d + 2)) in 2D

@@ -165,3 +165,20 @@ def test_shear_instability_form_holds_and_k_c_needs_the_full_size(out):
     (slow,) = rows(check, "A of the slowest mode")
     assert not slow.claim and slow.measured > 1.5
     assert check.figure.exists() and check.figure.stat().st_size > 1000
+
+
+def test_clustering_form_holds_and_k_h_needs_the_full_size(out):
+    """Beyond the paper: the shear check's runs (2D, r = 0.9, phi = 0.01, L = 2 L_c, 4
+    replicas), their density modes S_k(s_end) against linear fluctuating hydrodynamics of the
+    longitudinal fields given x(0): the form agrees (a claim row), k_h is fitted but not
+    resolved to 25 % by 4 replicas: not judged; the slowest shell (k = 0.5 k_c, below k_h =
+    0.551 k_c) grew from the lattice start's S_k < 1."""
+    check = quick("sec3_hard_sphere_clustering", out)
+    assert check.verdict == NOT_JUDGED, check.table()
+    form, kh = [r for r in check.rows if r.claim]
+    assert form.agrees is True and kh.agrees is None and "cannot resolve" in kh.tolerance
+    assert 0.3 < kh.measured < 2.0 and kh.stderr > 0
+    (slow,) = rows(check, "S_k of |m|^2 = 1 ")
+    assert not slow.claim and slow.measured > 1.0 and "at s = 0: 0.2" in slow.tolerance
+    assert "shells below k_h: 1" in check.notes
+    assert check.figure.exists() and check.figure.stat().st_size > 1000

@@ -1,0 +1,222 @@
+"""Beyond the paper (issue 24): the onset of clustering in the freely cooling hard-disk gas,
+the heat mode of linear hydrodynamics, at the length where the theory puts it.
+
+Theory. Linearised about the homogeneous cooling state, the longitudinal fields of wave
+number k (density rho_k = R_k/N, temperature theta_k = Theta_k/N, velocity w_k = J_k/(N
+v_H), v_H = sqrt(2 T)) obey on the clock s = ln(T0/T) (ds = zeta dt) dx/ds = B x with
+
+    B = [[0, 0, -i c], [-(1 + mu k^2/zeta), -(1/2 + kappa k^2/zeta), -(2/d) i c],
+         [-i c/2, -i c/2, 1/2 - 2 (d - 1) nu k^2/(d zeta)]],     c = k v_H / zeta,
+
+from mass, momentum and energy balance with the ideal-gas pressure, Fourier's law
+q = -kappa grad T - mu grad n (the granular mu term), zeta ~ n T^(1/2), and w measured
+against the thermal speed (hence the +1/2); kappa = 2 kappa_F / (d n), mu = 2 mu_F / (d T)
+in terms of the conductivities. Its determinant, -(c^2/2)((kappa - mu) k^2/zeta - 1/2),
+changes sign at k_h^2 = zeta / (2 (kappa - mu)): below k_h one longitudinal mode grows,
+and the density with it (clusters). In units of the shear mode's k_c (sec3_hard_sphere_shear),
+k_h / k_c = sqrt((d - 1) eta* / ((d + 2)(kappa* - mu*))), with the first Sonine
+coefficients of Brey, Dufty, Kim and Santos (PRE 58, 4638, 1998): kappa* = (d - 1)(1 + 2 a2)
+/ (d (nu_k* - 2 zeta*)), mu* = 2 zeta* (kappa* + (d - 1) a2 / (2 d zeta*)) / (2 nu_k* - 3
+zeta*), nu_k* = (1 + r)/d ((d - 1)/2 + 3 (d + 8)(1 - r)/16 + (4 + 5 d - 3 (4 - d) r) a2/512);
+at r = 0.9 in 2D, k_h = 0.551 k_c. Fluctuating hydrodynamics adds noise of local
+equilibrium strength to the heat and momentum fluxes (van Noije, Ernst, Brito and Orza, PRL
+79, 411, 1997; their shear-mode form is judged in sec3_hard_sphere_shear): Q = diag(0,
+2 kappa k^2/zeta 2/d, 2 (2 (d - 1)/d) nu k^2/zeta 1/2), the dissipation times the
+equilibrium variances (1, 2/d, 1/2) of (rho, theta, w) per particle. Given the measured
+x(0) of a mode, x(s) is complex Gaussian with mean e^(B s) x(0) and covariance
+C(s) = int_0^s e^(B u) Q e^(B^H u) du (Van Loan's block exponential), so S_k = |R_k|^2/N
+has the conditional mean |(e^(B s) x(0))_rho|^2 + C_rho,rho(s) and variance
+C_rho,rho (C_rho,rho + 2 |mean part|^2): the same noncentral form as the shear check's.
+Neglected: Enskog's collisional terms (order phi: the pressure's 2 phi chi, 2 % at
+phi = 0.01; the structure factor S(0) ~ 1 - 4 phi) and Burnett terms, order (k l)^2, with
+k_h l = 0.15.
+
+Measured. The shear check's runs (2D, r = 0.9, phi = 0.01, a box of L = q L_c, elastic
+start, free cooling sampled on Haff's clock; sec3_hard_sphere_shear.samples): per mode of
+the shells |m|^2 <= 20 the fields R_k, Theta_k = sum_i (v_i^2/(d T) - 1) e^(-i k.x_i),
+J_k = sum_i (v_i.k/|k|) e^(-i k.x_i). Per shell, the residuals S_k(s) - E[S_k(s) | x(0)]
+summed over its modes and the replicas, against the sum of the conditional variances; the
+theory's kappa* and mu* scaled by 1/x^2 (k_h -> x k_h) and x fitted at s_end, its standard
+error from a jackknife over replicas, its systematic half the difference of the fits at
+s_end/2 and s_end. Claim rows: the form (chi-square at the fitted x) and k_h / k_h(first
+Sonine) = 1 within 4 x (stderr (+) systematic), judged where that tolerance is below 25 %.
+Side rows: S_k of the two smallest k at s_end beside the theory's mean.
+
+Sizes: as the shear check (quick q = 2, s_end = 2, 4 replicas; full q = 3, s_end = 4, 48
+replicas, N = 46 708, where the shells |m|^2 = 1, 2 lie below k_h and grow). Seeds: those
+of sec3_hard_sphere_shear (replica j: SeedSequence([2410, j]), ([2411, j])), so both checks
+measure the same runs.
+"""
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from scipy.linalg import expm
+from scipy.optimize import minimize_scalar
+from scipy.stats import chi2
+
+from granukin.langevin.plotting import save, subplots
+from granukin.langevin.stats import mean_stderr
+
+from . import Check, Row, goodness_of_fit, judge
+from .sec3_hard_sphere_shear import PHI, SAMPLES, SIGMA, SIZES, D, R, critical_k, samples, shells, sonine
+
+TITLE = "beyond the paper: the clustering (heat-mode) instability of freely cooling hard disks at k_h"
+#: the largest tolerance (4 combined errors) at which k_h / k_h(theory) is judged
+RESOLUTION = 0.25
+
+
+def heat_coefficients(r: float = R, d: int = D) -> dict:
+    """:func:`sonine` with the first Sonine kappa*, mu* (module docstring) and k_h / k_c."""
+    first = sonine(r, d)
+    a2, zeta, eta = first["a2"], first["zeta"], first["eta"]
+    nu_k = (1 + r) / d * ((d - 1) / 2 + 3 * (d + 8) * (1 - r) / 16 + (4 + 5 * d - 3 * (4 - d) * r) * a2 / 512)
+    kappa = (d - 1) * (1 + 2 * a2) / (d * (nu_k - 2 * zeta))
+    mu = 2 * zeta * (kappa + (d - 1) * a2 / (2 * d * zeta)) / (2 * nu_k - 3 * zeta)
+    return {**first, "kappa": kappa, "mu": mu,
+            "kh_over_kc": math.sqrt((d - 1) * eta / ((d + 2) * (kappa - mu)))}
+
+
+def generator(kappa_s: float, x: float = 1.0, d: int = D) -> tuple[np.ndarray, np.ndarray]:
+    """``(B, Q)`` of the module docstring at (k/k_c)^2 = ``kappa_s``, kappa* and mu* scaled by
+    1/x^2. In units of k_c: nu k^2/zeta = kappa_s/2, (kappa, mu) k^2/zeta = (d + 2)(kappa*,
+    mu*)/((d - 1) eta*) kappa_s/2, and c^2 = kappa_s/(eta* zeta*)."""
+    th = heat_coefficients(d=d)
+    c = math.sqrt(kappa_s / (th["eta"] * th["zeta"]))
+    heat = (d + 2) / ((d - 1) * th["eta"]) * kappa_s / 2 / x ** 2
+    K, Mu, visc = heat * th["kappa"], heat * th["mu"], 2 * (d - 1) / d * kappa_s / 2
+    B = np.array([[0, 0, -1j * c],
+                  [-(1 + Mu), -(0.5 + K), -(2 / d) * 1j * c],
+                  [-0.5j * c, -0.5j * c, 0.5 - visc]])
+    return B, np.diag([0.0, 2 * K * 2 / d, 2 * visc * 0.5]).astype(complex)
+
+
+def propagate(kappa_s: float, s: float, x: float = 1.0) -> tuple[np.ndarray, float]:
+    """``(e^(B s), C_rho,rho(s))``: the mean's propagator and the noise's density variance
+    (Van Loan: the corner of expm([[B, Q], [0, -B^H]] s) times e^(B^H s))."""
+    B, Q = generator(kappa_s, x)
+    big = expm(np.block([[B, Q], [np.zeros((3, 3)), -B.conj().T]]) * s)
+    E = big[:3, :3]
+    return E, float((big[:3, 3:] @ E.conj().T)[0, 0].real)
+
+
+def conditional(x0, kappa_s, s, x=1.0):
+    """E[S_k(s) | x(0)] and Var[S_k(s) | x(0)] for the modes' initial fields ``x0`` [..., 3]."""
+    E, noise = propagate(kappa_s, s, x)
+    part = np.abs(x0 @ E[0]) ** 2
+    return part + noise, noise * (noise + 2.0 * part)
+
+
+def fields(sim, T, k, N):
+    """x = (R_k, Theta_k, J_k / v_H) / sqrt(N) of every mode k (rows of ``k``): [mode, 3]."""
+    phase = np.exp(-1j * (sim.x @ k.T))
+    along = k / np.linalg.norm(k, axis=1)[:, None]
+    energy = np.sum(sim.v * sim.v, axis=1) / (D * T) - 1.0
+    x = np.stack([phase.sum(axis=0), energy @ phase, ((sim.v @ along.T) * phase).sum(axis=0)
+                  / math.sqrt(2 * T)], axis=-1)
+    return x / math.sqrt(N)
+
+
+def replica(N, L, s_grid, j):
+    """One cooling run: per sample s (measured) and the modes' fields [sample, mode, 3]."""
+    k, _, _ = shells(L)
+    out = [(s_now, fields(sim, T, k, N)) for sim, T, s_now in samples(N, L, s_grid, j)]
+    return np.array([o[0] for o in out]), np.array([o[1] for o in out])
+
+
+def fit_kh(X, kappa_mode, shell, s, at):
+    """``(k_h / k_h(theory), chi2)`` fitted to sample ``at`` of the fields X[replica, sample,
+    mode, 3]: per shell the sum over its modes and the replicas of S_k(s) - E[S_k(s) | x(0)]
+    against the sum of the conditional variances (the hypothesis's own); fitted with the
+    variances at the theory's k_h, chi2 at the fitted one."""
+    S = np.abs(X[:, at, :, 0]) ** 2
+    levels = np.unique(kappa_mode)
+
+    def sums(x):
+        mean, var = np.empty_like(S), np.empty_like(S)
+        for q in levels:
+            cols = kappa_mode == q
+            mean[:, cols], var[:, cols] = conditional(X[:, 0][:, cols], q, s[at], x)
+        return (np.bincount(shell, weights=(S - mean).sum(axis=0)), np.bincount(shell, weights=var.sum(axis=0)))
+    _, v1 = sums(1.0)
+
+    def cost(log_x):
+        return float(np.sum(sums(math.exp(log_x))[0] ** 2 / v1))
+    res = minimize_scalar(cost, bounds=(-1.0, 1.0), method="bounded", options={"xatol": 1e-6})
+    x = math.exp(res.x)
+    r, v = sums(x)
+    return x, float(np.sum(r * r / v))
+
+
+def run(size, out):
+    cfg = SIZES[size]
+    kc, th = critical_k(), heat_coefficients()
+    n = PHI / (math.pi / 4 * SIGMA ** 2)
+    N = int(round(n * (cfg["q"] * 2 * math.pi / kc) ** 2))
+    L = math.sqrt(N / n)
+    s_grid = np.linspace(0.0, cfg["s_end"], SAMPLES + 1)
+    runs = [replica(N, L, s_grid, j) for j in range(cfg["replicas"])]
+    s = np.mean([r[0] for r in runs], axis=0)
+    X = np.array([r[1] for r in runs])                        # [replica, sample, mode, 3]
+    _, _, m2 = shells(L)
+    keys, shell = np.unique(m2, return_inverse=True)
+    kappa_mode = m2 * (2 * math.pi / L) ** 2 / kc ** 2
+    below = keys[np.sqrt(keys) * 2 * math.pi / L < th["kh_over_kc"] * kc]
+    check = Check("sec3_hard_sphere_clustering", TITLE, size)
+    check.notes = (f"2D, r = {R}, phi = {PHI}, N = {N}, L = {L:.0f} = {cfg['q']:g} L_c (first Sonine), "
+                   f"{cfg['replicas']} replicas, shells |m|^2 = 1..{keys[-1]}; k_h = {th['kh_over_kc']:.3f} k_c "
+                   f"(kappa* = {th['kappa']:.4f}, mu* = {th['mu']:.4f}): shells below k_h: "
+                   f"{', '.join(map(str, below)) or 'none'}")
+
+    end, half = len(s) - 1, (len(s) - 1) // 2
+    x, chi_sq = fit_kh(X, kappa_mode, shell, s, end)
+    jack = np.array([fit_kh(np.delete(X, j, axis=0), kappa_mode, shell, s, end)[0] for j in range(len(runs))])
+    err = math.sqrt((len(jack) - 1) * np.mean((jack - jack.mean()) ** 2))
+    sys = abs(fit_kh(X, kappa_mode, shell, s, half)[0] - x) / 2
+    dof = len(keys) - 1
+    form_p = float(chi2.sf(chi_sq, dof))
+    check.rows.append(goodness_of_fit(f"form of S_k(s_end), {len(keys)} shells", chi_sq, dof,
+                                      "linear fluctuating hydrodynamics",
+                                      note="its conditional variances, shells independent"))
+    why_not = f"this size cannot resolve k_h to {RESOLUTION:.0%}" if 4 * math.hypot(err, sys) > RESOLUTION else None
+    check.rows.append(judge("k_h / k_h(first Sonine)", x, err, 1.0, systematic=sys,
+                            systematic_is="time-window systematic", form_p=form_p, why_not=why_not,
+                            note=f"k_h(theory) = {th['kh_over_kc'] * kc:.4g}, L_h = "
+                                 f"{2 * math.pi / (th['kh_over_kc'] * kc):.4g} sigma"))
+    S = np.abs(X[..., 0]) ** 2
+    mean = np.stack([S[..., shell == q].mean(axis=-1) for q in range(len(keys))], axis=-1)
+    se = mean_stderr(mean)
+    theory = _theory(X, kappa_mode, shell, len(keys), s, x)
+    for q in range(min(2, len(keys))):
+        check.rows.append(Row(f"S_k of |m|^2 = {keys[q]} at s = {s[-1]:.2f}", mean[:, -1, q].mean(), se[-1, q],
+                              f"{theory[-1, q]:.3g} (theory at the fitted k_h)", None,
+                              f"k = {math.sqrt(kappa_mode[shell == q][0]):.3f} k_c; at s = 0: "
+                              f"{mean[:, 0, q].mean():.3g}", claim=False))
+    check.figure = _plot(s, mean.mean(axis=0), se, theory, keys, x, out / "sec3_hard_sphere_clustering.png")
+    return check
+
+
+def _theory(X, kappa_mode, shell, shells_n, s, x):
+    """The theory's mean S_k per sample and shell: the conditional means averaged over the
+    replicas and the shell's modes (the initial fields measured)."""
+    out = np.zeros((len(s), shells_n))
+    for i, si in enumerate(s):
+        for q in range(shells_n):
+            cols = shell == q
+            out[i, q] = conditional(X[:, 0][:, cols], kappa_mode[cols][0], si, x)[0].mean()
+    return out
+
+
+def _plot(s, mean, se, theory, keys, x, path):
+    """S_k(s) per shell beside linear fluctuating hydrodynamics at the fitted k_h."""
+    fig, ax = subplots(figsize=(6, 4.2))
+    for q in range(min(len(keys), 8)):
+        line = ax.errorbar(s, mean[:, q], se[:, q], fmt="o", ms=3, label=f"|m|^2 = {keys[q]}")
+        ax.plot(s, theory[:, q], "-", color=line[0].get_color(), lw=0.8)
+    ax.set_yscale("log")
+    ax.set_xlabel("s = ln(T0/T)")
+    ax.set_ylabel("S_k = |rho_k|^2 / N")
+    ax.set_title(f"lines: linear fluctuating hydrodynamics (given x(0)), k_h = {x:.3f} k_h(theory)", fontsize=8)
+    ax.legend(fontsize=6, ncol=2)
+    return save(fig, path)
