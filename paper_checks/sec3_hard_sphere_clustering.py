@@ -53,18 +53,14 @@ import math
 
 import numpy as np
 from scipy.linalg import expm
-from scipy.optimize import minimize_scalar
-from scipy.stats import chi2
 
 from granukin.langevin.plotting import save, subplots
 from granukin.langevin.stats import mean_stderr
 
-from . import Check, Row, goodness_of_fit, judge
-from .sec3_hard_sphere_shear import PHI, SAMPLES, SIGMA, SIZES, D, R, critical_k, samples, shells, sonine
+from . import Check, Row
+from .sec3_hard_sphere_shear import PHI, D, R, box, critical_k, fit_scale, judged_scale, samples, shells, sonine
 
 TITLE = "beyond the paper: the clustering (heat-mode) instability of freely cooling hard disks at k_h"
-#: the largest tolerance (4 combined errors) at which k_h / k_h(theory) is judged
-RESOLUTION = 0.25
 
 
 def heat_coefficients(r: float = R, d: int = D) -> dict:
@@ -128,8 +124,8 @@ def replica(N, L, s_grid, j):
 def fit_kh(X, kappa_mode, shell, s, at):
     """``(k_h / k_h(theory), chi2)`` fitted to sample ``at`` of the fields X[replica, sample,
     mode, 3]: per shell the sum over its modes and the replicas of S_k(s) - E[S_k(s) | x(0)]
-    against the sum of the conditional variances (the hypothesis's own); fitted with the
-    variances at the theory's k_h, chi2 at the fitted one."""
+    against the sum of the conditional variances (the hypothesis's own), by
+    :func:`~granukin.paper_checks.sec3_hard_sphere_shear.fit_scale`."""
     S = np.abs(X[:, at, :, 0]) ** 2
     levels = np.unique(kappa_mode)
 
@@ -139,23 +135,12 @@ def fit_kh(X, kappa_mode, shell, s, at):
             cols = kappa_mode == q
             mean[:, cols], var[:, cols] = conditional(X[:, 0][:, cols], q, s[at], x)
         return (np.bincount(shell, weights=(S - mean).sum(axis=0)), np.bincount(shell, weights=var.sum(axis=0)))
-    _, v1 = sums(1.0)
-
-    def cost(log_x):
-        return float(np.sum(sums(math.exp(log_x))[0] ** 2 / v1))
-    res = minimize_scalar(cost, bounds=(-1.0, 1.0), method="bounded", options={"xatol": 1e-6})
-    x = math.exp(res.x)
-    r, v = sums(x)
-    return x, float(np.sum(r * r / v))
+    return fit_scale(sums)
 
 
 def run(size, out):
-    cfg = SIZES[size]
+    cfg, N, L, s_grid = box(size)
     kc, th = critical_k(), heat_coefficients()
-    n = PHI / (math.pi / 4 * SIGMA ** 2)
-    N = int(round(n * (cfg["q"] * 2 * math.pi / kc) ** 2))
-    L = math.sqrt(N / n)
-    s_grid = np.linspace(0.0, cfg["s_end"], SAMPLES + 1)
     runs = [replica(N, L, s_grid, j) for j in range(cfg["replicas"])]
     s = np.mean([r[0] for r in runs], axis=0)
     X = np.array([r[1] for r in runs])                        # [replica, sample, mode, 3]
@@ -168,22 +153,9 @@ def run(size, out):
                    f"{cfg['replicas']} replicas, shells |m|^2 = 1..{keys[-1]}; k_h = {th['kh_over_kc']:.3f} k_c "
                    f"(kappa* = {th['kappa']:.4f}, mu* = {th['mu']:.4f}): shells below k_h: "
                    f"{', '.join(map(str, below)) or 'none'}")
-
-    end, half = len(s) - 1, (len(s) - 1) // 2
-    x, chi_sq = fit_kh(X, kappa_mode, shell, s, end)
-    jack = np.array([fit_kh(np.delete(X, j, axis=0), kappa_mode, shell, s, end)[0] for j in range(len(runs))])
-    err = math.sqrt((len(jack) - 1) * np.mean((jack - jack.mean()) ** 2))
-    sys = abs(fit_kh(X, kappa_mode, shell, s, half)[0] - x) / 2
-    dof = len(keys) - 1
-    form_p = float(chi2.sf(chi_sq, dof))
-    check.rows.append(goodness_of_fit(f"form of S_k(s_end), {len(keys)} shells", chi_sq, dof,
-                                      "linear fluctuating hydrodynamics",
-                                      note="its conditional variances, shells independent"))
-    why_not = f"this size cannot resolve k_h to {RESOLUTION:.0%}" if 4 * math.hypot(err, sys) > RESOLUTION else None
-    check.rows.append(judge("k_h / k_h(first Sonine)", x, err, 1.0, systematic=sys,
-                            systematic_is="time-window systematic", form_p=form_p, why_not=why_not,
-                            note=f"k_h(theory) = {th['kh_over_kc'] * kc:.4g}, L_h = "
-                                 f"{2 * math.pi / (th['kh_over_kc'] * kc):.4g} sigma"))
+    kh = th["kh_over_kc"] * kc
+    x, _ = judged_scale(check, lambda data, at: fit_kh(data, kappa_mode, shell, s, at), X, s, len(keys),
+                        "S_k", "k_h", f"k_h(theory) = {kh:.4g}, L_h = {2 * math.pi / kh:.4g} sigma")
     S = np.abs(X[..., 0]) ** 2
     mean = np.stack([S[..., shell == q].mean(axis=-1) for q in range(len(keys))], axis=-1)
     se = mean_stderr(mean)

@@ -163,17 +163,11 @@ def conditional_variance(A0, kappa, s):
     return noise * (noise + 2.0 * A0 * np.exp((1.0 - kappa) * s))
 
 
-def fit_kc(A, kappa_unit, shell, s, at):
-    """``(k_c / k_c(theory), chi2)`` fitted to sample ``at`` of A[replica, sample, mode]:
-    per shell the sum over its modes and the replicas of A(s) - E[A(s) | A(0)] (so the
-    spread of the initial amplitudes cancels), against the sum of the modes' conditional
-    variances (:func:`conditional_variance`: the hypothesis's own, not estimated from a
-    few replicas); fitted with the variances at the theory's k_c, chi2 at the fitted one."""
-    def sums(x):
-        kappa = kappa_unit / x ** 2
-        r = A[:, at] - predicted(A[:, 0], kappa, s[at])
-        v = conditional_variance(A[:, 0], kappa, s[at])
-        return (np.bincount(shell, weights=r.sum(axis=0)), np.bincount(shell, weights=v.sum(axis=0)))
+def fit_scale(sums) -> tuple[float, float]:
+    """``(x, chi2)`` for a scale x of the theory's critical k: ``sums(x)`` gives per shell the
+    residuals summed over its modes and the replicas and their conditional variances; x
+    minimises sum r(x)^2 / v(1) (the variances at the theory's k) over [1/e, e], and chi2 is
+    sum r^2 / v at x."""
     _, v1 = sums(1.0)
 
     def cost(log_x):
@@ -184,13 +178,56 @@ def fit_kc(A, kappa_unit, shell, s, at):
     return x, float(np.sum(r * r / v))
 
 
-def run(size, out):
+def fit_kc(A, kappa_unit, shell, s, at):
+    """``(k_c / k_c(theory), chi2)`` fitted to sample ``at`` of A[replica, sample, mode]:
+    per shell the sum over its modes and the replicas of A(s) - E[A(s) | A(0)] (so the
+    spread of the initial amplitudes cancels), against the sum of the modes' conditional
+    variances (:func:`conditional_variance`: the hypothesis's own, not estimated from a
+    few replicas), by :func:`fit_scale`."""
+    def sums(x):
+        kappa = kappa_unit / x ** 2
+        r = A[:, at] - predicted(A[:, 0], kappa, s[at])
+        v = conditional_variance(A[:, 0], kappa, s[at])
+        return (np.bincount(shell, weights=r.sum(axis=0)), np.bincount(shell, weights=v.sum(axis=0)))
+    return fit_scale(sums)
+
+
+def box(size: str):
+    """``(cfg, N, L, s_grid)`` of a size: L = q L_c (first Sonine) at packing PHI, and the
+    samples' targets on Haff's clock."""
     cfg = SIZES[size]
-    kc = critical_k()
     n = PHI / (math.pi / 4 * SIGMA ** 2)
-    N = int(round(n * (cfg["q"] * 2 * math.pi / kc) ** 2))
-    L = math.sqrt(N / n)
-    s_grid = np.linspace(0.0, cfg["s_end"], SAMPLES + 1)
+    N = int(round(n * (cfg["q"] * 2 * math.pi / critical_k()) ** 2))
+    return cfg, N, math.sqrt(N / n), np.linspace(0.0, cfg["s_end"], SAMPLES + 1)
+
+
+def judged_scale(check, fit, data, s, shells_n, what, name, note):
+    """Append the claim rows of a fitted scale x = name / name(first Sonine): ``fit(data,
+    at) -> (x, chi2)`` at the last sample, its jackknife error over the replicas (data's first
+    axis) and time-window systematic (half the difference of the fits at s_end/2 and s_end);
+    the form by its chi-square over ``shells_n`` shells, and x = 1 within 4 x (stderr (+)
+    systematic), judged where that is below RESOLUTION. Returns ``(x, stderr)``."""
+    end, half = len(s) - 1, (len(s) - 1) // 2
+    x, chi_sq = fit(data, end)
+    jack = np.array([fit(np.delete(data, j, axis=0), end)[0] for j in range(len(data))])
+    err = math.sqrt((len(jack) - 1) * np.mean((jack - jack.mean()) ** 2))
+    sys = abs(fit(data, half)[0] - x) / 2
+    dof = shells_n - 1
+    form_p = float(chi2.sf(chi_sq, dof))
+    check.rows.append(goodness_of_fit(f"form of {what}(s_end), {shells_n} shells", chi_sq, dof,
+                                      "linear fluctuating hydrodynamics",
+                                      note="its conditional variances, shells independent"))
+    why_not = None
+    if 4 * math.hypot(err, sys) > RESOLUTION:
+        why_not = f"this size cannot resolve {name} to {RESOLUTION:.0%}"
+    check.rows.append(judge(f"{name} / {name}(first Sonine)", x, err, 1.0, systematic=sys,
+                            systematic_is="time-window systematic", form_p=form_p, why_not=why_not, note=note))
+    return x, err
+
+
+def run(size, out):
+    cfg, N, L, s_grid = box(size)
+    kc = critical_k()
     runs = [replica(N, L, s_grid, j) for j in range(cfg["replicas"])]
     s = np.mean([r[0] for r in runs], axis=0)
     _, _, m2 = shells(L)
@@ -203,24 +240,8 @@ def run(size, out):
     check = Check("sec3_hard_sphere_shear", TITLE, size)
     check.notes = (f"2D, r = {R}, phi = {PHI}, N = {N}, L = {L:.0f} = {cfg['q']:g} L_c (first Sonine), "
                    f"{cfg['replicas']} replicas, shells |m|^2 = 1..{SHELLS}")
-
-    every = np.arange(len(runs))
-    end, half = len(s) - 1, (len(s) - 1) // 2
-    x, chi_sq = fit_kc(modes, kappa_mode, shell, s, end)
-    jack = np.array([fit_kc(np.delete(modes, j, axis=0), kappa_mode, shell, s, end)[0] for j in every])
-    err = math.sqrt((len(jack) - 1) * np.mean((jack - jack.mean()) ** 2))
-    sys = abs(fit_kc(modes, kappa_mode, shell, s, half)[0] - x) / 2
-    dof = len(keys) - 1
-    form_p = float(chi2.sf(chi_sq, dof))
-    check.rows.append(goodness_of_fit(f"form of A_k(s_end), {len(keys)} shells", chi_sq, dof,
-                                      "linear fluctuating hydrodynamics",
-                                      note="its conditional variances, shells independent"))
-    why_not = None
-    if 4 * math.hypot(err, sys) > RESOLUTION:
-        why_not = f"this size cannot resolve k_c to {RESOLUTION:.0%}"
-    check.rows.append(judge("k_c / k_c(first Sonine)", x, err, 1.0, systematic=sys,
-                            systematic_is="time-window systematic", form_p=form_p, why_not=why_not,
-                            note=f"k_c(theory) = {kc:.4g}, L_c = {2 * math.pi / kc:.4g} sigma"))
+    x, err = judged_scale(check, lambda data, at: fit_kc(data, kappa_mode, shell, s, at), modes, s, len(keys),
+                          "A_k", "k_c", f"k_c(theory) = {kc:.4g}, L_c = {2 * math.pi / kc:.4g} sigma")
     elastic = critical_k(eta_star=False) / kc
     check.rows.append(Row("k_c / k_c(elastic viscosity)", x / elastic, err / elastic, 1.0, None,
                           f"the elastic-viscosity reading (eta* = 1, no Sonine zeta) is {elastic:.4f} of "
