@@ -356,7 +356,7 @@ def _separable(model, N, M, uses_mu):
         t = min(t + c - c0, 0.0)  # the same law, but not rising at the new end
         m, mb = np.arange(n + 1, dtype=float), model.mu_weights(n)
     P0, mu = 1.0 / (1.0 + np.exp(-x[0])), (np.exp(x[1]) if uses_mu else 1.0)
-    return P0, mu, {"n": n, "s": t - now[3], "y": y}
+    return P0, mu, {"n": n, "s": t - now[3], "y": y, "mb": mb}
 
 
 def _hybr(model, N, M, uses_mu):
@@ -420,12 +420,12 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     fast = _separable(model, N, M, uses_mu) if N > 1 else None
     if fast is not None:
         P0, mu, hint = fast
-        y = hint.pop("y")
+        y, mb = hint.pop("y"), (hint.pop("mb") if uses_mu else None)   # m^mu_beta on 0..n
         if model.separated:  # (sep) holds symbolically: its law is the rates' own
             P, s = np.pad(_normalised(y), (0, N - hint["n"])), hint["s"]
         else:
             P, s = _law(model, N, M, P0, mu, hint)
-        mb = model.mu_weights(hint["n"]) if uses_mu else None
+            mb = model.mu_weights(hint["n"]) if uses_mu else None   # its window may have grown
         if np.max(np.abs(_residual(P, P0, mu, M, mb))) <= TOL:
             return Law(m, P, float(P[0]), float(np.exp(s)), float(mu))
     P0, mu, hint = _hybr(model, N, M, uses_mu)
