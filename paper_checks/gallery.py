@@ -14,6 +14,7 @@ import hashlib
 import importlib
 import json
 import os
+import shutil
 import time
 from dataclasses import asdict
 from pathlib import Path
@@ -62,6 +63,7 @@ def run_one(folder: Path, name: str, size: str) -> dict:
               "wall_s": round(time.perf_counter() - t0, 1), "version": version(),
               "claim": claim_of(name), "source": source(name)}
     _write_atomic(record_path(folder, name), json.dumps(record, indent=1, default=float))
+    shutil.rmtree(folder / ".partial" / name, ignore_errors=True)   # its pieces (pieces.py)
     return record
 
 

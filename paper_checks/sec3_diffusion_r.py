@@ -22,7 +22,8 @@ read as "weak" when D's is the smaller; judged at 4 x the stderr of the differen
 
 Sizes: quick N = 500, all particles, r = 0.2, 0.5, 0.8, 0.95, burn-in 200, 3000 time units
 sampled every 0.5; full N = 4000 (Fig. 16), 500 particles, r = 0.1, 0.2, ..., 0.9, 0.95,
-0.99, burn-in 500, 40000 time units sampled every 1. Seeds: the k-th r runs with
+0.99, burn-in 500, 40000 time units sampled every 1 (each r a piece of its own, on every core
+and kept on disk: paper_checks/pieces.py). Seeds: the k-th r runs with
 rng = numpy.random.SeedSequence([2400, k]).
 
 Quick size (window t = 100-300): nu = 1.05, 1.14, 1.12, 0.91 at r = 0.2, 0.5, 0.8, 0.95
@@ -47,6 +48,7 @@ from granukin.langevin.plotting import save, subplots
 from granukin.langevin.stats import block_means, mean_stderr
 
 from . import Check, K, Row
+from .pieces import pieces
 
 TITLE = "D weak and non-monotonic in r: Bird 1D (tau = 100, tau_c = 0.5, l = 0.4; Fig. 16)"
 SIZES = {"quick": dict(N=500, particles=500, rs=(0.2, 0.5, 0.8, 0.95), burn_in=200.0, duration=3000.0,
@@ -147,13 +149,18 @@ def weakness_row(D, T, why_not):
     return Row("rel. range T_g - rel. range D", diff, se, "> 0 (D weak in r)", agrees, text)
 
 
+def one_r(N, particles, r, burn_in, duration, every, k):
+    """:func:`measure` of the k-th r's run (seed SeedSequence([SEED, k])): one piece."""
+    return measure(*run_r(N, particles, r, burn_in, duration, every, np.random.SeedSequence([SEED, k])),
+                   every, duration)
+
+
 def run(size, out):
     s = SIZES[size]
     check = Check("sec3_diffusion_r", TITLE, size)
     rs = s["rs"]
-    res = [measure(*run_r(s["N"], s["particles"], r, s["burn_in"], s["duration"], s["every"],
-                          np.random.SeedSequence([SEED, k])), s["every"], s["duration"])
-           for k, r in enumerate(rs)]
+    res = pieces("sec3_diffusion_r", size, out, one_r,
+                 [(s["N"], s["particles"], r, s["burn_in"], s["duration"], s["every"], k) for k, r in enumerate(rs)])
     lo, hi = res[0]["window"]
     bad = []
     for r, m in zip(rs, res):

@@ -8,7 +8,10 @@ from granukin.paper_checks import gallery as G
 
 
 def test_the_gallery_writes_the_page_and_resumes(tmp_path, monkeypatch):
+    left = tmp_path / ".partial" / "sec4_unbiased" / "quick-0"   # pieces of an interrupted run
+    left.mkdir(parents=True)
     verdicts = G.gallery(tmp_path, ["sec4_unbiased"], "quick", progress=lambda line: None)
+    assert not (tmp_path / ".partial" / "sec4_unbiased").exists()  # removed with the record written
     assert verdicts == {"sec4_unbiased": "passed"}
     record = json.loads((tmp_path / "sec4_unbiased.json").read_text())
     assert record["size"] == "quick" and record["rows"] and (tmp_path / record["figure"]).is_file()
