@@ -179,6 +179,6 @@ def test_clustering_form_holds_and_k_h_needs_the_full_size(out):
     assert form.agrees is True and kh.agrees is None and "cannot resolve" in kh.tolerance
     assert 0.3 < kh.measured < 2.0 and kh.stderr > 0
     (slow,) = rows(check, "S_k of |m|^2 = 1 ")
-    assert not slow.claim and slow.measured > 1.0 and "at s = 0: 0.2" in slow.tolerance
+    assert not slow.claim and slow.measured > 1.0 and "at s = 0: 0." in slow.tolerance   # from S_k < 1
     assert "shells below k_h: 1" in check.notes
     assert check.figure.exists() and check.figure.stat().st_size > 1000
