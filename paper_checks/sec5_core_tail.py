@@ -155,7 +155,7 @@ def run(size: str, out) -> Check:
         Row("tail exponent alpha, beta' = 1/2, of P itself", fits32["free"]["alpha"], None, 1.5, None,
             "steepened by the bath's -v^2/(2 T_F)", claim=False),
         Row(f"particles T_g, dt = {dt:g}", T_dt[0], T_dt[1], f"stat. {st.T_g:.4g}",
-            None, "(time-step bias O(dt^2) not removed)"),
+            None, "the time-step bias O(dt^2) not removed (judged below, extrapolated)", claim=False),
     ]
     for key, what in (("T_g", f"stat. {st.T_g:.4g}"), ("a2", f"stat. {st.a2:.3g}")):
         value, err, dof, blocks = rich[key]
@@ -165,7 +165,8 @@ def run(size: str, out) -> Check:
                           note=f"stderr from the spread of {n_rep[0]} + {n_rep[1]} replicas, k = t quantile of "
                                f"p = {P_MIN:.2g} at {dof:.1f} dof; pooled block error {blocks:.2g}"))
     rows.append(Row("particles tail exponent alpha", pdf_tails.get("free", {"alpha": math.nan})["alpha"], None,
-                    1.0, None, "(fit of the histogram, for the record)" + pdf_tails.get("note", "")))
+                    1.0, None, "the fit of the histogram, for the record" + pdf_tails.get("note", ""),
+                    claim=False))
     figure = _plot(out / "sec5_core_tail.png", st, st32, pdf, core, fits, p)
     return Check("sec5_core_tail", TITLE, size, rows, figure,
                  notes=f"q = {q:.3f}; stationary iterations {st.iterations}; particles: {n_rep[0]} and {n_rep[1]} "

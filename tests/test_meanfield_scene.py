@@ -81,9 +81,13 @@ def test_U_and_G_need_a_pde_method():
 
 
 def test_paper_checks_quick_verdicts(tmp_path):
-    """Neither decides all its claims at quick size: nothing disagrees, something is left."""
+    """sec5_gaussian does not decide all its claims at quick size (nothing disagrees, something
+    is left); sec5_core_tail does (its claims are the stationary law's, size-free, and the
+    particles' dt -> 0 extrapolation): it passes, its listings being side rows."""
     from granukin import paper_checks
-    for name in ("sec5_gaussian", "sec5_core_tail"):
+    for name, verdict in (("sec5_gaussian", "not judged"), ("sec5_core_tail", "passed")):
         check = paper_checks.run(name, "quick", tmp_path)
-        assert check.verdict == "not judged", check.table()
+        assert check.verdict == verdict, check.table()
         assert check.figure.exists()
+    judged, claims = check.judged()
+    assert judged == claims == 7 and all(r.agrees is not None for r in check.rows if r.claim)
