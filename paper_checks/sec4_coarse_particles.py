@@ -32,7 +32,7 @@ def run(size, out):
         cg = boxes.coarse_grain(small["f"], R, n=n)
         tv = float(0.5 * np.abs(cg - big["f"]).sum())
         check.rows.append(Row(f"TV(coarse-grained f_{R * M}, measured f_{M}), tau={tau}, r={r}", tv, None,
-                              "~0 if boxes are independent", None, "no paper number"))
+                              "~0 if boxes are independent", None, "no paper number: a finding", claim=False))
         ax.semilogy(big["m"], np.where(big["f"] > 0, big["f"], np.nan), style, ms=3,
                     label=f"measured, M={M}, tau={tau}, r={r}")
         ax.semilogy(np.arange(n + 1), np.where(cg > 1e-12, cg, np.nan), "-", lw=1,

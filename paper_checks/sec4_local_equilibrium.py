@@ -69,13 +69,13 @@ def _measured(check, size, out):
     mix = (w[:, None] * (ndtr(edges[None, 1:] / sd) - ndtr(edges[None, :-1] / sd))).sum(axis=0) / h
     F_meas, F_mix = _flatness(v, p), _flatness(v, mix)
     check.rows.append(Row("ring: flatness of the measured pdf (histogram)", F_meas, None, "> 3", None,
-                          "for information: tau = 100, r = 0.7, N = 300"))
+                          "for information: tau = 100, r = 0.7, N = 300", claim=False))
     check.rows.append(Row("ring: flatness of the mixture from measured f_M, T_M", F_mix, None, "> 3",
                           bool(F_mix > 3), "> 3: local equilibrium makes the pdf non-Gaussian"))
     check.rows.append(Row("ring: excess flatness explained, (F_mix - 3)/(F_meas - 3)",
                           (F_mix - 3) / (F_meas - 3), None, "~1 (paper: qualitative)", None,
                           "for information: < 1 means the velocities within a box are themselves "
-                          "non-Gaussian"))
+                          "non-Gaussian", claim=False))
     fig, ax = subplots(figsize=(6, 4.2))
     ok = p > 0
     ax.errorbar(v[ok], p[ok], vp["stderr"][ok], fmt="o", ms=3, label="ring, measured")

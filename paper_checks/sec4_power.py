@@ -38,7 +38,8 @@ def run(size, out):
         check.rows.append(Row(f"{name}: beta of the exact law's fit", f.beta, 0.0, beta,
                               bool(abs(f.beta - beta) < 1e-8), "form e^-alpha m/m^beta, < 1e-8"))
         check.rows.append(Row(f"{name}: alpha of the model at N={N}, M={M}", a_exact, 0.0, alpha_paper,
-                              None, "paper's alpha is a fit to particle data, not a model prediction"))
+                              None, "paper's alpha is a fit to particle data, not a model prediction",
+                              claim=False))
         half = boxes.simulate("power", N // 2, M // 2, hops, beta=beta, rng=np.random.default_rng(9))
         g_half = fit(half.m, half.f_hop, "power", stderr=half.stderr_hop)
         check.rows.append(judge(f"{name}: alpha, Gillespie (power fit, beta free)", g.alpha, g.stderr["alpha"],

@@ -49,7 +49,8 @@ def run(size: str, out) -> Check:
     rows = [
         Row("stationary T_g / T_F", st.T_g / p["T_F"], None, 1.0, abs(st.T_g / p["T_F"] - 1) <= ratio,
             f"|x - 1| <= tau/tau_c = {ratio:g}"),
-        Row("stationary a2", st.a2, None, 0.0, None, "(Gaussian: 0)"),
+        Row("stationary a2", st.a2, None, 0.0, None, "Gaussian: 0; the claim is judged by T_g and the tail "
+            "exponent", claim=False),
         judge("stationary tail exponent alpha (free fit)", alpha, 0.0, 2.0, systematic=alpha_sys,
               note=f"|v| in [{2.0 * math.sqrt(st.T_g):.2g}, {v_hi:.2g}]; best fixed form: {fits['best']}"),
         Row("particles T_g", res["T_g"]["value"], res["T_g"]["stderr"], f"stat. {st.T_g:.4g}",

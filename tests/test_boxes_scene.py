@@ -90,9 +90,10 @@ def test_bad_scenes_are_refused_before_work(change, words):
         scenes.scene.load({"model": "boxes", "time": {"duration": 1.0}, "observe": {"P0": True}})
 
 
-#: the quick sizes' verdicts: "not judged" where a claim needs the full size to be decided
+#: the quick sizes' verdicts: "not judged" where a claim needs the full size to be decided, or
+#: where there is no claim (sec4_coarse_particles: the paper gives no number, its rows are findings)
 QUICK_VERDICTS = {"sec4_unbiased": "passed", "sec4_biased": "passed", "sec4_coarse_poisson": "passed",
-                  "sec4_power": "not judged", "sec4_local_equilibrium": "not judged",
+                  "sec4_power": "passed", "sec4_local_equilibrium": "passed",
                   "sec4_coarse_particles": "not judged", "sec4_fit_ring": "passed"}
 
 
@@ -102,3 +103,4 @@ def test_paper_checks_quick_verdicts(tmp_path):
         check = paper_checks.run(name, "quick", tmp_path)
         assert check.verdict == verdict, check.table()
         assert check.figure.exists()
+        assert all(r.agrees is not None for r in check.rows if r.claim) or verdict == "not judged"

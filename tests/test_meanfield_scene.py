@@ -81,13 +81,12 @@ def test_U_and_G_need_a_pde_method():
 
 
 def test_paper_checks_quick_verdicts(tmp_path):
-    """sec5_gaussian does not decide all its claims at quick size (nothing disagrees, something
-    is left); sec5_core_tail does (its claims are the stationary law's, size-free, and the
-    particles' dt -> 0 extrapolation): it passes, its listings being side rows."""
+    """Both decide every claim at quick size (the stationary law's, size-free, and the
+    particles' against it: sec5_core_tail's extrapolated dt -> 0) and pass; their listings
+    (the law's a2, T_g at one dt, a histogram's exponent) are side rows."""
     from granukin import paper_checks
-    for name, verdict in (("sec5_gaussian", "not judged"), ("sec5_core_tail", "passed")):
+    for name, claims in (("sec5_gaussian", 4), ("sec5_core_tail", 7)):
         check = paper_checks.run(name, "quick", tmp_path)
-        assert check.verdict == verdict, check.table()
+        assert check.verdict == "passed", check.table()
         assert check.figure.exists()
-    judged, claims = check.judged()
-    assert judged == claims == 7 and all(r.agrees is not None for r in check.rows if r.claim)
+        assert check.judged() == (claims, claims)
