@@ -163,10 +163,9 @@ class RateModel:
     def mu_weights(self, n: int) -> np.ndarray:
         """``m^mu_beta`` for m = 0..n, with 0 at m = 0 (the normaliser runs over occupied
         boxes: it makes the departure probabilities sum to one); zeros if ``mu`` is unused."""
-        w = np.zeros(n + 1)
-        if self.mu_beta is not None:
-            w[1:] = np.arange(1, n + 1, dtype=float) ** self.mu_beta
-        return w
+        if self.mu_beta is None:
+            return np.zeros(n + 1)
+        return _powers(np.arange(n + 1, dtype=float), self.mu_beta)
 
     def mu(self, P: np.ndarray, M: int) -> float:
         """The normaliser ``mu = (M sum_{m>=1} P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
