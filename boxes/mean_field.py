@@ -420,7 +420,8 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     fast = _separable(model, N, M, uses_mu) if N > 1 else None
     if fast is not None:
         P0, mu, hint = fast
-        y, mb = hint.pop("y"), (hint.pop("mb") if uses_mu else None)   # m^mu_beta on 0..n
+        y, mb = hint.pop("y"), hint.pop("mb")   # log P_m/P_0 and m^mu_beta on 0..n
+        mb = mb if uses_mu else None
         if model.separated:  # (sep) holds symbolically: its law is the rates' own
             P, s = np.pad(_normalised(y), (0, N - hint["n"])), hint["s"]
         else:

@@ -167,11 +167,13 @@ class RateModel:
             return np.zeros(n + 1)
         return _powers(np.arange(n + 1, dtype=float), self.mu_beta)
 
-    def mu(self, P: np.ndarray, M: int) -> float:
-        """The normaliser ``mu = (M sum_{m>=1} P_m m^mu_beta)^-1`` of a law ``P`` (1.0 if unused)."""
+    def mu(self, P: np.ndarray, M: int, k: np.ndarray | None = None) -> float:
+        """The normaliser ``mu = (M sum_{m>=1} P_m m^mu_beta)^-1`` of a law ``P`` on m = 0..
+        (or on the points ``k``); 1.0 if unused."""
         if self.mu_beta is None:
             return 1.0
-        return 1.0 / (M * np.dot(P, self.mu_weights(P.size - 1)))
+        weights = self.mu_weights(P.size - 1) if k is None else _powers(k, self.mu_beta)
+        return 1.0 / (M * np.dot(P, weights))
 
     @property
     def separated(self) -> bool:
@@ -222,7 +224,7 @@ class RateModel:
         self._uses_P0 = uses
         if M > 1 and N > 1:
             for label, k, P in _test_laws(N, M):
-                mu = 1.0 if self.mu_beta is None else 1.0 / (M * np.dot(P, _powers(k, self.mu_beta)))
+                mu = self.mu(P, M, k)
                 s = M * np.dot(self.w_in(k, P[0], mu, N, M), P)
                 if abs(s - 1.0) > 1e-6:
                     raise RateError(
