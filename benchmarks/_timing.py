@@ -1,8 +1,11 @@
 """Timing shared by the benchmarks (run them as scripts: ``python benchmarks/NAME.py``)."""
 from __future__ import annotations
 
+import os
+import threading
 import time
 
+import numba
 import numpy as np
 from numba import njit
 
@@ -33,3 +36,49 @@ def rng_floor(n_steps, normals, uniforms, rng):
         for _k in range(uniforms):
             acc += rng.random()
     return acc
+
+
+def thread_ns() -> dict[int, tuple[int, int]]:
+    """{thread id: (ns on a CPU, ns waiting for one)} of this process (Linux schedstat)."""
+    out = {}
+    for tid in os.listdir("/proc/self/task"):
+        try:
+            with open(f"/proc/self/task/{tid}/schedstat") as f:
+                run, wait = f.read().split()[:2]
+        except OSError:
+            continue
+        out[int(tid)] = (int(run), int(wait))
+    return out
+
+
+def timed_threads(runs: dict, repeats: int) -> dict:
+    """{label: medians} for ``runs`` = {label: (threads, fn)}: ``repeats`` rounds, each calling
+    every fn once on numba's ``threads`` (interleaved: the runs see the same load), after one
+    untimed round; medians of seconds of wall, CPU of all threads, CPU of the calling thread,
+    CPU of the others, and waiting for a core (all threads)."""
+    me = threading.get_native_id()
+    rows = {label: [] for label in runs}
+    for r in range(repeats + 1):
+        for label, (threads, fn) in runs.items():
+            numba.set_num_threads(threads)
+            a, c, w = thread_ns(), time.process_time(), time.perf_counter()
+            fn()
+            w, c, b = time.perf_counter() - w, time.process_time() - c, thread_ns()
+            d = {k: (b[k][0] - a.get(k, (0, 0))[0], b[k][1] - a.get(k, (0, 0))[1]) for k in b}
+            if r:
+                rows[label].append((w, c, d[me][0] * 1e-9, sum(x[0] for k, x in d.items() if k != me) * 1e-9,
+                                    sum(x[1] for x in d.values()) * 1e-9))
+    return {label: np.median(rows[label], axis=0) for label in runs}
+
+
+@numba.njit(parallel=True, cache=True)
+def control(x, out, reps):
+    """Two equal halves of pure arithmetic (no memory traffic): what 2 threads can gain here."""
+    for t in numba.prange(2):
+        h = x.size // 2
+        s = 0.0
+        for _ in range(reps):
+            for i in range(t * h, (t + 1) * h):
+                s += x[i] * 1.0000001
+        out[t] = s
+    return out

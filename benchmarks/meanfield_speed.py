@@ -22,12 +22,10 @@ from __future__ import annotations
 import argparse
 import os
 import platform
-import threading
-import time
 
 import numba
 import numpy as np
-from _timing import median_time
+from _timing import control, median_time, timed_threads
 
 from granukin import scenes
 from granukin.meanfield import forces, particles
@@ -131,39 +129,6 @@ def pde_precision(quick):
     print(f"\nreference: stationary law on 16384 cells, T_g = {ref.T_g:.8f}, a2 = {ref.a2:.6f}")
 
 
-def _thread_ns():
-    """{thread id: (ns on a CPU, ns waiting for one)} of this process (Linux schedstat)."""
-    out = {}
-    for tid in os.listdir("/proc/self/task"):
-        try:
-            with open(f"/proc/self/task/{tid}/schedstat") as f:
-                run, wait = f.read().split()[:2]
-        except OSError:
-            continue
-        out[int(tid)] = (int(run), int(wait))
-    return out
-
-
-def _timed(fn, counts, repeats):
-    """{threads: medians} over ``repeats`` rounds, each calling ``fn`` once on every thread
-    count (interleaved: the counts see the same load), after one untimed round; medians of
-    seconds of wall, CPU of all threads, CPU of the calling thread, CPU of the others, and
-    waiting for a core (all threads)."""
-    me = threading.get_native_id()
-    rows = {t: [] for t in counts}
-    for r in range(repeats + 1):
-        for t in counts:
-            numba.set_num_threads(t)
-            a, c, w = _thread_ns(), time.process_time(), time.perf_counter()
-            fn()
-            w, c, b = time.perf_counter() - w, time.process_time() - c, _thread_ns()
-            d = {k: (b[k][0] - a.get(k, (0, 0))[0], b[k][1] - a.get(k, (0, 0))[1]) for k in b}
-            if r:
-                rows[t].append((w, c, d[me][0] * 1e-9, sum(x[0] for k, x in d.items() if k != me) * 1e-9,
-                                sum(x[1] for x in d.values()) * 1e-9))
-    return {t: np.median(rows[t], axis=0) for t in counts}
-
-
 def thread_scaling(quick):
     print("\n## 5. Threads: 1 against 2 (median ms; two_regime tau_c = 0.1, beta' = 0, u_c = 0.3, sorted; "
           "linear gamma = 1; dt = 0.01)\n")
@@ -177,7 +142,7 @@ def thread_scaling(quick):
     counts = (1, 2) if _parallel and numba.config.NUMBA_NUM_THREADS >= 2 else (1,)
     for n in (10 ** 5,) + (() if quick else (10 ** 6,)):
         v0 = np.random.default_rng(3).standard_normal(n)
-        cases = [("control: 2 halves of arithmetic", lambda: _control(v0[:10 ** 5], np.zeros(2), 300))]
+        cases = [("control: 2 halves of arithmetic", lambda: control(v0[:10 ** 5], np.zeros(2), 300))]
         cases += [("sort", lambda: _parallel.sort(v0)[1])] if _parallel else []
         cases += [("sorted force", lambda: particles.mean_field_force(v0, two)),
                   ("fft force, beta' = 1/2", lambda: particles.mean_field_force(v0, power, "fft", 4096)),
@@ -188,7 +153,7 @@ def thread_scaling(quick):
             for t in counts:
                 numba.set_num_threads(t)
                 got[t] = np.array(fn(), copy=True)   # the sort returns a view of a kept work array
-            rows = _timed(fn, counts, 11 if n <= 10 ** 5 else 5)
+            rows = timed_threads({t: (t, fn) for t in counts}, 11 if n <= 10 ** 5 else 5)
             one = rows[1] * 1e3
             for t in counts:
                 row = rows[t] * 1e3
@@ -197,19 +162,6 @@ def thread_scaling(quick):
                 print(f"| {n:.0e} | {name} | {t} | {row[0]:.1f} | {row[1]:.1f} | {row[2]:.1f} | {row[3]:.1f} "
                       f"| {crit:.1f} | {one[2] / crit:.2f} | {one[0] / row[0]:.2f} | {row[4]:.1f} | {same} |", flush=True)
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
-
-
-@numba.njit(parallel=True, cache=True)
-def _control(x, out, reps):
-    """Two equal halves of pure arithmetic (no memory traffic): what 2 threads can gain here."""
-    for t in numba.prange(2):
-        h = x.size // 2
-        s = 0.0
-        for _ in range(reps):
-            for i in range(t * h, (t + 1) * h):
-                s += x[i] * 1.0000001
-        out[t] = s
-    return out
 
 
 def _step(force, v0, steps):
