@@ -21,7 +21,7 @@ One step of length dt:
      ``rate`` |g| = sigma_T |g| / V_cell; contact direction from
      :func:`granukin.langevin.collisions.impact_direction`. With ``no_repeat`` a candidate
      pair of each other's latest partners in a cell of m >= 3 keeps its turn at the speed
-     it had before their collision and hands the collision to a fresh pair (:func:`_hs`).
+     it had before their collision and hands the collision to a fresh pair (:func:`cell_collisions`).
 
 The random numbers are drawn in exactly this order, so :func:`granukin.langevin.bird.step_reference`
 (plain numpy) reproduces the kernel draw for draw.
@@ -33,6 +33,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._counter_rng import poisson, restart, uniform
 from .collisions import collide_along, collide_paper, impact_direction, random_direction
 from .thermostats import apply
 
@@ -44,25 +45,43 @@ KERNELS = {"paper": PAPER, "hard_sphere": HARD_SPHERE, "maxwell": MAXWELL}
 def build_cells(x, L, nc, cell_of, start, order):
     """Counting sort of the particles into nc^d cells of side L/nc (positions folded
     into the torus). On return cell c holds ``order[start[c]:start[c+1]]``, in increasing
-    particle index; ``cell_of[i]`` is the cell of particle i."""
-    N, d = x.shape
+    particle index; ``cell_of[i]`` is the cell of particle i. Returns the fullest cell's count."""
+    inv = nc / L
+    for i in range(x.shape[0]):
+        cell_of[i] = cell_index(x, i, inv, nc)
+    return sort_cells(cell_of, start, order)
+
+
+@njit(cache=True)
+def sort_cells(cell_of, start, order):
+    """The counting sort of :func:`build_cells` from the cells ``cell_of``; returns the
+    fullest cell's count."""
+    N = cell_of.size
     ncell = start.size - 1
     start[:] = 0
-    inv = nc / L
     for i in range(N):
-        c = 0
-        for k in range(d):
-            q = int(math.floor(x[i, k] * inv)) % nc
-            c = c * nc + q
-        cell_of[i] = c
-        start[c] += 1
-    for c in range(1, ncell):
-        start[c] += start[c - 1]
+        start[cell_of[i]] += 1
+    most = 0
+    for c in range(ncell):
+        most = max(most, start[c])
+        if c:
+            start[c] += start[c - 1]
     start[ncell] = N
     for i in range(N - 1, -1, -1):
         c = cell_of[i]
         start[c] -= 1
         order[start[c]] = i
+    return most
+
+
+@njit(cache=True, inline="always")
+def cell_index(x, i, inv, nc):
+    """The cell of particle i in an nc^d grid, inv = nc/L: the digits floor(x inv) mod nc,
+    the last coordinate the lowest."""
+    c = 0
+    for k in range(x.shape[1]):
+        c = c * nc + int(math.floor(x[i, k] * inv)) % nc
+    return c
 
 
 @njit(cache=True, inline="always")
@@ -171,8 +190,8 @@ def choose_partner(i, v, cand, k, gw, rng):
     if G == 0.0:
         return -1
     while True:
-        u = int(rng.random() * k)
-        if rng.random() * G < gw[u]:
+        u = int(uniform(rng) * k)
+        if uniform(rng) * G < gw[u]:
             return cand[u]
 
 
@@ -206,19 +225,22 @@ MAX_TRIES = 1 << 20
 
 @njit(cache=True)
 def _hs(v, start, order, r, rate, rng, s, last, gpre, no_repeat):
-    """One step of no-time-counter hard-sphere collisions in every cell (module doc).
+    """One step of no-time-counter hard-sphere collisions in every cell (:func:`cells_step`).
+    Returns (energy lost, collisions)."""
+    return cells_step(v, start, order, 0, start.size - 1, r, rate, rng, s, last, gpre, no_repeat, 0, 0)
 
-    ``no_repeat``, in a cell of m >= 3: a candidate pair (i, j) of each other's latest
-    partners (last[i] == j, last[j] == i: neither has collided since) is accepted with
-    probability gpre/G, gpre = |g| just before their collision (the speed an elastic
-    collision would have left them), and its collision goes to a fresh pair: pairs drawn
-    uniformly, not barred, until one passes |g|/G (:data:`MAX_TRIES` at most). Where gpre > G
-    (the cell lost energy since, by members leaving) the slot makes floor(gpre/G) collisions
-    and one more with probability frac(gpre/G): gpre/G in expectation."""
+
+@njit(cache=True)
+def cells_step(v, start, order, lo, hi, r, rate, rng, s, last, gpre, no_repeat, step, tag):
+    """The hard-sphere collisions of one step in cells lo..hi-1 (module doc): in a cell of m
+    members, none when m < 2 or the cell is at rest, else Poisson(m (m-1)/2 * rate * G)
+    candidates (:func:`cell_collisions`). A counter-based stream ``rng`` restarts at each
+    such cell c on the words (c, step, tag) (:func:`granukin.langevin._counter_rng.restart`;
+    a numpy Generator runs on). Returns (energy lost, collisions)."""
     diss = 0.0
     ncoll = 0
     d = v.shape[1]
-    for c in range(start.size - 1):
+    for c in range(lo, hi):
         b0 = start[c]
         m = start[c + 1] - b0
         if m < 2:
@@ -230,7 +252,8 @@ def _hs(v, start, order, r, rate, rng, s, last, gpre, no_repeat):
         if E == 0.0:
             continue
         G = 2.0 * (0.5 * E) ** 0.5
-        n_cand = rng.poisson(0.5 * m * (m - 1) * rate * G)
+        restart(rng, c, step, tag)
+        n_cand = poisson(rng, 0.5 * m * (m - 1) * rate * G)
         dc, nk = cell_collisions(v, order, b0, m, G, n_cand, r, rng, s, last, gpre, no_repeat and m >= 3)
         diss += dc
         ncoll += nk
@@ -239,8 +262,14 @@ def _hs(v, start, order, r, rate, rng, s, last, gpre, no_repeat):
 
 @njit(cache=True)
 def cell_collisions(v, order, b0, m, G, n_cand, r, rng, s, last, gpre, bar):
-    """The n_cand candidates of the cell order[b0:b0+m] with bound G (:func:`_hs`); ``bar``:
-    the no_repeat rule. Returns (energy lost, collisions)."""
+    """The n_cand candidates of the cell order[b0:b0+m] with bound G; ``bar``: the no_repeat
+    rule, in a cell of m >= 3: a candidate pair (i, j) of each other's latest partners
+    (last[i] == j, last[j] == i: neither has collided since) is accepted with probability
+    gpre/G, gpre = |g| just before their collision (the speed an elastic collision would have
+    left them), and its collision goes to a fresh pair: pairs drawn uniformly, not barred,
+    until one passes |g|/G (:data:`MAX_TRIES` at most). Where gpre > G (the cell lost energy
+    since, by members leaving) the slot makes floor(gpre/G) collisions and one more with
+    probability frac(gpre/G): gpre/G in expectation. Returns (energy lost, collisions)."""
     diss = 0.0
     ncoll = 0
     for _ in range(n_cand):
@@ -248,18 +277,18 @@ def cell_collisions(v, order, b0, m, G, n_cand, r, rng, s, last, gpre, bar):
         if bar and last[i] == j and last[j] == i:
             w = gpre[i] / G                       # > 1 only if the cell lost energy since
             turns = int(w)
-            if rng.random() < w - turns:
+            if uniform(rng) < w - turns:
                 turns += 1
             for _k in range(turns):
                 for _t in range(MAX_TRIES):
                     i, j = _pair(order, b0, m, rng)
                     if last[i] == j and last[j] == i:
                         continue
-                    if rng.random() * G < _speed(v, i, j):
+                    if uniform(rng) * G < _speed(v, i, j):
                         diss += _collide(v, i, j, r, rng, s, last, gpre)
                         ncoll += 1
                         break
-        elif rng.random() * G < _speed(v, i, j):
+        elif uniform(rng) * G < _speed(v, i, j):
             diss += _collide(v, i, j, r, rng, s, last, gpre)
             ncoll += 1
     return diss, ncoll
@@ -268,8 +297,8 @@ def cell_collisions(v, order, b0, m, G, n_cand, r, rng, s, last, gpre, bar):
 @njit(cache=True, inline="always")
 def _pair(order, b0, m, rng):
     """A pair of distinct members of the cell order[b0:b0+m], uniformly (two uniforms)."""
-    ia = int(rng.random() * m)
-    ib = int(rng.random() * (m - 1))
+    ia = int(uniform(rng) * m)
+    ib = int(uniform(rng) * (m - 1))
     if ib >= ia:
         ib += 1
     return order[b0 + ia], order[b0 + ib]
@@ -293,6 +322,26 @@ def _collide(v, i, j, r, rng, s, last, gpre):
     last[j] = i
     impact_direction(v, i, j, rng, s)
     return collide_along(v, i, j, r, s)
+
+
+@njit(cache=True, inline="always")
+def initiate(i, x, v, L, l, nc, cell_of, start, order, cand, gw, kernel, r, rng, e):
+    """Initiator i's collision (PAPER or MAXWELL, module doc): its candidates, the partner
+    and the collision. Returns (energy lost, 1), or (0, 0) without a partner."""
+    k = candidates(i, x, L, l, nc, cell_of, start, order, cand)
+    if k == 0:
+        return 0.0, 0
+    if kernel == PAPER:
+        j = choose_partner(i, v, cand, k, gw, rng)
+        if j < 0:
+            return 0.0, 0
+        return collide_paper(v, i, j, r, rng, e), 1
+    j = cand[int(uniform(rng) * k)]
+    if v.shape[1] > 1:
+        random_direction(rng, e)
+    else:
+        e[0] = 1.0
+    return collide_along(v, i, j, r, e), 1
 
 
 @njit(cache=True)
@@ -321,27 +370,13 @@ def advance(x, v, n, dt, L, l, nc, a, s_th, remove_com, p, r, kernel, rate, rng,
         else:
             m = 0
             for i in range(N):
-                if rng.random() < p:
+                if uniform(rng) < p:
                     init[m] = i
                     m += 1
             for t in range(m):
-                i = init[t]
-                k = candidates(i, x, L, l, nc, cell_of, start, order, cand)
-                if k == 0:
-                    continue
-                if kernel == PAPER:
-                    j = choose_partner(i, v, cand, k, gw, rng)
-                    if j < 0:
-                        continue
-                    step_diss += collide_paper(v, i, j, r, rng, e)
-                else:
-                    j = cand[int(rng.random() * k)]
-                    if d > 1:
-                        random_direction(rng, e)
-                    else:
-                        e[0] = 1.0
-                    step_diss += collide_along(v, i, j, r, e)
-                ncoll += 1
+                dc, hit = initiate(init[t], x, v, L, l, nc, cell_of, start, order, cand, gw, kernel, r, rng, e)
+                step_diss += dc
+                ncoll += hit
         inj += step_inj
         diss += step_diss
         KE += step_inj - step_diss

@@ -34,6 +34,25 @@ collisions of the chosen kernel (details and the order of the random draws in
     one speed per particle (16 bytes); run time the same within the noise. Each run whose
     measured error exceeds 1 % says so in :attr:`Bird.warnings` (:func:`dsmc_warnings`).
 
+Two schemes, the same process (``scheme``; the same numbers for the same seed whatever the
+thread count):
+
+``serial``
+    the kernels of :mod:`granukin.langevin._bird_kernels`: initiators in index order, every
+    draw from one numpy Generator, one core (plain numpy twin: :func:`step_reference`).
+``threaded``
+    :mod:`granukin.langevin._bird_threads`: the bath by blocks of particles, the collisions
+    cell by cell (``paper``/``maxwell``: cells coloured so that a colour's cells share no
+    particle, initiators by cell), each piece from its own counter-based stream (Philox,
+    :mod:`granukin.langevin._counter_rng`), on all of numba's threads (``NUMBA_NUM_THREADS``,
+    :func:`numba.set_num_threads`). Other random numbers than ``serial``'s, the same law.
+    Measured (benchmarks/bird.md, "Threads"): on 2 threads 1.6-1.9x its 1-thread time at
+    N = 1e5; on one thread 0.7-0.9x the serial kernel's speed for ``paper``/``maxwell`` at
+    p = 0.02-0.2 (its random numbers cost more) and 1.6x for ``hard_sphere``.
+``auto`` (default)
+    ``threaded`` from N = 32768 (:data:`granukin.langevin._bird_threads.PARALLEL_MIN`),
+    ``serial`` below.
+
 Energy balance (exact for this scheme). With the ``langevin`` map v -> a v + s xi,
 s^2 = T_F (1 - a^2), the energy injected in a step has expectation
 (1/2) sum (a^2 - 1) |v|^2 + (N d/2) s^2 = N d (1 - a^2)(T_F - T)/2, T = sum |v|^2/(N d) at
@@ -48,7 +67,8 @@ import math
 import numpy as np
 
 from . import _bird_kernels as K
-from . import _bird_reference, measure
+from . import _bird_reference, _bird_threads, measure
+from ._counter_rng import key
 from .base import Chunk, ParticleModel
 from .params import Param, ParameterError, declared, validate_table
 from .rng import seed_sequence
@@ -208,6 +228,11 @@ PARAMS = {
                        "'no_repeat' (Bird's rule, rate-preserving) hands the turn of two particles that are "
                        "each other's latest partner to a fresh pair when the cell holds 3 or more: smaller "
                        "error for r <= 0.7, a 1-2 % floor as r -> 1 (the other kernels ignore it)"),
+    "scheme": Param(str, "auto", choices=("auto", "serial", "threaded"),
+                    doc="process order and random numbers: 'serial' (initiators in index order, one numpy "
+                        "Generator; one core), 'threaded' (counter-based streams per cell and block, cells "
+                        "coloured: all of numba's threads, the same numbers on any count), 'auto' threaded "
+                        "from N = 32768"),
 }
 
 
@@ -219,7 +244,8 @@ def resolved(params: dict) -> dict:
     return p
 
 
-def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T0, pairs="uniform"):
+def validate(*, d, N, L, tau, T_F, r, dt, tau_c, l, kernel, sigma, thermostat, T0, pairs="uniform",
+             scheme="auto"):
     """The rules across keys, for parameters each within its declared range (:data:`PARAMS`):
     raise ParameterError naming the parameter, its value and what is allowed."""
     def need(ok, name, value, allowed):
@@ -288,7 +314,8 @@ class Bird(ParticleModel):
         self.tau_c, self.l, self.kernel, self.sigma = float(tau_c), float(l), kernel, float(sigma)
         self.thermostat, self.pairs = thermostat, p["pairs"]
         self.T0 = self.T_F if T0 is None else float(T0)
-        init, dyn = (np.random.default_rng(s) for s in seed_sequence(rng).spawn(2))
+        init_seq, dyn_seq, key_seq = seed_sequence(rng).spawn(3)
+        init, dyn = np.random.default_rng(init_seq), np.random.default_rng(dyn_seq)
         self.x = init.random((self.N, self.d)) * self.L
         self.v = init.standard_normal((self.N, self.d)) * math.sqrt(self.T0)
         self.rng = dyn
@@ -296,6 +323,12 @@ class Bird(ParticleModel):
         self.a, self.s, self.remove_com = coefficients(thermostat, self.dt, self.tau, self.T_F)
         self.p = self.dt / self.tau_c if kernel != "hard_sphere" else 0.0
         self.nc = cells_per_side(kernel, self.d, self.N, self.L, self.l)
+        self.threaded = p["scheme"] == "threaded" or (p["scheme"] == "auto"
+                                                         and self.N >= _bird_threads.PARALLEL_MIN)
+        if self.threaded:
+            self.nc = _bird_threads.threaded_cells(kernel, self.nc)
+            self._key, self._step = key(key_seq), 0
+            self._colour = _bird_threads.colours(self.d, self.nc)
         self.rate = (sigma_total(self.d, self.sigma) * self.dt / (self.L / self.nc) ** self.d
                      if kernel == "hard_sphere" else 0.0)
         self._kernel = K.KERNELS[kernel]
@@ -317,11 +350,14 @@ class Bird(ParticleModel):
     def advance(self, n: int) -> Chunk:
         """Make ``n`` steps; the chunk's kinetic integral is sum over steps of
         KE(end of step) dt, so T_g is the average over step ends."""
-        inj, diss, ncoll, kin, _ = K.advance(
-            self.x, self.v, int(n), self.dt, self.L, self.l, self.nc, self.a, self.s,
-            self.remove_com, self.p, self.r, self._kernel, self.rate, self.rng,
-            self._cell_of, self._start, self._order, self._cand, self._gw, self._init,
-            self._e, self.kinetic_energy(), self._last, self._gpre, self.pairs == "no_repeat")
+        if self.threaded:
+            inj, diss, ncoll, kin, _ = _bird_threads.advance(self, int(n))
+        else:
+            inj, diss, ncoll, kin, _ = K.advance(
+                self.x, self.v, int(n), self.dt, self.L, self.l, self.nc, self.a, self.s,
+                self.remove_com, self.p, self.r, self._kernel, self.rate, self.rng,
+                self._cell_of, self._start, self._order, self._cand, self._gw, self._init,
+                self._e, self.kinetic_energy(), self._last, self._gpre, self.pairs == "no_repeat")
         self.t += n * self.dt
         return Chunk(steps=int(n), time=n * self.dt, injected=inj, dissipated=diss,
                      collisions=int(ncoll), kinetic_integral=kin)
@@ -337,5 +373,9 @@ class Bird(ParticleModel):
 def step_reference(sim: Bird) -> tuple[float, float, int]:
     """One step of ``sim`` in plain numpy (:mod:`granukin.langevin._bird_reference`): the same
     algorithm and the same random draws in the same order as the numba kernel, so the same
-    state. For tests and the speed benchmark. Returns (injected, dissipated, collisions)."""
+    state. For tests and the speed benchmark. Returns (injected, dissipated, collisions).
+    The serial scheme's only: the threaded one has other random numbers."""
+    if sim.threaded:
+        raise ParameterError(f"N = {sim.N}: step_reference reproduces scheme = 'serial' (auto: N < "
+                             f"{_bird_threads.PARALLEL_MIN}); this run takes the threaded scheme")
     return _bird_reference.step_reference(sim)

@@ -17,6 +17,8 @@ import math
 
 from numba import njit
 
+from ._counter_rng import normal, uniform
+
 
 @njit(cache=True, inline="always")
 def collide_1d(vi, vj, r):
@@ -37,7 +39,7 @@ def random_direction(rng, e):
     while True:
         n2 = 0.0
         for k in range(e.size):
-            e[k] = rng.standard_normal()
+            e[k] = normal(rng)
             n2 += e[k] * e[k]
         if n2 > 0.0:
             break
@@ -100,7 +102,7 @@ def impact_direction(v, i, j, rng, s):
     if d == 2:
         n = (g0 * g0 + g1 * g1) ** 0.5
         u0, u1 = g0 / n, g1 / n
-        b = 2.0 * rng.random() - 1.0
+        b = 2.0 * uniform(rng) - 1.0
         c = (1.0 - b * b) ** 0.5
         s[0] = c * u0 - b * u1
         s[1] = c * u1 + b * u0
@@ -118,8 +120,8 @@ def impact_direction(v, i, j, rng, s):
     pn = (p0 * p0 + p1 * p1 + p2 * p2) ** 0.5
     p0, p1, p2 = p0 / pn, p1 / pn, p2 / pn
     q0, q1, q2 = u1 * p2 - u2 * p1, u2 * p0 - u0 * p2, u0 * p1 - u1 * p0
-    rho = rng.random() ** 0.5
-    phi = 2.0 * 3.141592653589793 * rng.random()
+    rho = uniform(rng) ** 0.5
+    phi = 2.0 * 3.141592653589793 * uniform(rng)
     b1, b2 = rho * math.cos(phi), rho * math.sin(phi)
     c = (1.0 - rho * rho) ** 0.5
     s[0] = c * u0 + b1 * p0 + b2 * q0

@@ -13,7 +13,6 @@ The thread count is numba's (``NUMBA_NUM_THREADS``, :func:`numba.set_num_threads
 """
 from __future__ import annotations
 
-import os
 from concurrent.futures import ThreadPoolExecutor
 
 import numba
@@ -24,11 +23,6 @@ from granukin.langevin.rng import seed_sequence
 from granukin.langevin.workspace import work
 
 from . import _kernels
-
-# OpenMP threads that spin while they wait take the cores from the working ones on a shared
-# machine (a parallel region measured 3.6 ms instead of 12 us on 2 cores at load 7): they
-# sleep instead, unless the user chose (read when numba first starts its OpenMP threads)
-os.environ.setdefault("OMP_WAIT_POLICY", "passive")
 
 #: fewer particles than this run on one thread (a parallel region cost 12 us with passive
 #: waiting on the loaded 2-core machine, against 1 us on one thread)

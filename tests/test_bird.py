@@ -17,6 +17,12 @@ from granukin.langevin.stats import scalar
 KERNELS = ("paper", "hard_sphere", "maxwell")
 
 
+@pytest.fixture(params=("serial", "threaded"))
+def scheme(request):
+    """Bird's scheme: the physics tests hold for both (threaded: langevin._bird_threads)."""
+    return request.param
+
+
 def make(**kw):
     base = dict(d=2, N=200, L=200 ** 0.5, tau=1.0, T_F=1.0, r=0.5, dt=0.02, tau_c=0.2, l=0.8,
                 kernel="paper", sigma=0.5, rng=11)
@@ -151,10 +157,10 @@ def test_impact_direction_density():
 
 
 @pytest.mark.parametrize("kernel", KERNELS)
-def test_free_cooling_energy_bookkeeping_and_momentum(kernel):
+def test_free_cooling_energy_bookkeeping_and_momentum(kernel, scheme):
     """thermostat = 'none': total momentum constant to round-off over 2000 steps, and
     initial minus final kinetic energy equals the energy dissipated."""
-    sim = make(kernel=kernel, thermostat="none", N=300, d=2)
+    sim = make(scheme=scheme, kernel=kernel, thermostat="none", N=300, d=2)
     p0 = sim.v.sum(axis=0).copy()
     E0 = sim.kinetic_energy()
     c = sim.advance(2000)
@@ -165,23 +171,23 @@ def test_free_cooling_energy_bookkeeping_and_momentum(kernel):
 
 @pytest.mark.parametrize("d", (1, 2, 3))
 @pytest.mark.parametrize("kernel", KERNELS)
-def test_elastic_gas_stays_at_bath_temperature_and_gaussian(kernel, d):
+def test_elastic_gas_stays_at_bath_temperature_and_gaussian(kernel, d, scheme):
     """r = 1: the product of uniform positions and Maxwellian velocities at T_F is
     stationary, so T_g = T_F within 4 block standard errors (N = 300, 400 chunks of 5
     steps, seed 11) and the final velocities pass a KS test against N(0, T_F), p > 1e-3/9."""
-    sim = make(kernel=kernel, d=d, r=1.0, N=300, tau=0.5, T_F=1.7, dt=0.02, tau_c=0.1)
+    sim = make(scheme=scheme, kernel=kernel, d=d, r=1.0, N=300, tau=0.5, T_F=1.7, dt=0.02, tau_c=0.1)
     Tg = [2 * c.kinetic_integral / (sim.N * sim.d * c.time) for c in (sim.advance(5) for _ in range(400))]
     s = scalar(Tg)
     assert abs(s["value"] - 1.7) < 4 * s["stderr"]
     assert stats.kstest(sim.v.ravel() / math.sqrt(1.7), "norm").pvalue > 1e-3 / 9
 
 
-def test_energy_balance_of_the_discrete_scheme():
+def test_energy_balance_of_the_discrete_scheme(scheme):
     """Stationary balance (langevin.bird docstring): W = injected power, and injected power
     = d (1 - a^2)(T_F - T_g)/(2 dt), each within 4 combined block standard errors
     (d = 2, N = 1000, tau = 1, r = 0.5, 300 chunks of 10 steps after a burn-in, seed 11);
     injected - dissipated = change of kinetic energy to round-off."""
-    sim = make(N=1000, d=2, tau=1.0, r=0.5, dt=0.02, tau_c=0.2, l=0.6)
+    sim = make(scheme=scheme, N=1000, d=2, tau=1.0, r=0.5, dt=0.02, tau_c=0.2, l=0.6)
     sim.advance(200)
     W, P, T = [], [], []
     E0 = sim.kinetic_energy()
@@ -202,12 +208,12 @@ def test_energy_balance_of_the_discrete_scheme():
     assert T["value"] < 0.9  # collisions matter here
 
 
-def test_measured_collision_time_is_at_least_imposed():
+def test_measured_collision_time_is_at_least_imposed(scheme):
     """tau_c* = N t / collisions >= tau_c: for r = 1 positions stay independent uniform,
     so 1/tau_c* = P(some j within l)/tau_c exactly, P = 1 - (1 - pi l^2/L^2)^(N-1)
     (d = 2, N = 400, l = 0.5, seed 11; 4 standard errors); and in the clustered regime
     (tau = 100, r = 0.3) tau_c* still >= tau_c within 4 standard errors."""
-    sim = make(N=400, d=2, r=1.0, l=0.5, tau_c=0.2)
+    sim = make(scheme=scheme, N=400, d=2, r=1.0, l=0.5, tau_c=0.2)
     obs = tau_c_measured(per_collision=1)
     rate = []
     for _ in range(300):
@@ -218,7 +224,7 @@ def test_measured_collision_time_is_at_least_imposed():
     s = scalar(rate)
     assert abs(s["value"] - P / sim.tau_c) < 4 * s["stderr"]
     assert obs.result()["value"] > sim.tau_c
-    hot = make(N=400, d=2, r=0.3, tau=100.0, l=0.5, tau_c=0.2)
+    hot = make(scheme=scheme, N=400, d=2, r=0.3, tau=100.0, l=0.5, tau_c=0.2)
     hot.advance(1000)
     obs = tau_c_measured(per_collision=1)
     for _ in range(100):
@@ -282,14 +288,14 @@ def test_scene_runs_and_is_reproducible():
 
 @pytest.mark.parametrize("pairs", ("uniform", "no_repeat"))
 @pytest.mark.parametrize("d", (1, 2, 3))
-def test_hard_sphere_collision_frequency_is_boltzmann(d, pairs):
+def test_hard_sphere_collision_frequency_is_boltzmann(d, pairs, scheme):
     """r = 1, uniform positions, Maxwellian velocities at T (stationary): the DSMC rate
     sigma_T |g| / V_cell per pair in a cell gives chi = (N - 1)/L^d sigma_T <|g|>, with
     <|g|> = 2 sqrt(T) Gamma((d+1)/2)/Gamma(d/2) (g has variance 2T per component);
     N = 400, T = 1, sigma = 0.5, 200 chunks of 10 steps, seed 11, 4 se."""
     from granukin.langevin.bird import sigma_total
 
-    sim = make(kernel="hard_sphere", d=d, N=400, r=1.0, sigma=0.5, l=1.5, pairs=pairs)
+    sim = make(scheme=scheme, kernel="hard_sphere", d=d, N=400, r=1.0, sigma=0.5, l=1.5, pairs=pairs)
     chi = [2 * c.collisions / (sim.N * c.time) for c in (sim.advance(10) for _ in range(200))]
     g_mean = 2.0 * math.gamma((d + 1) / 2) / math.gamma(d / 2)
     expected = (sim.N - 1) / sim.L ** d * sigma_total(d, 0.5) * g_mean

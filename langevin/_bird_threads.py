@@ -1,0 +1,328 @@
+"""Bird's step on numba's threads, with numbers that do not depend on how many (issue 23).
+
+The step of :mod:`granukin.langevin._bird_kernels` (bath, flight, collisions), cut into pieces
+that draw their random numbers from their own counter-based streams
+(:func:`granukin.langevin._counter_rng.stream`, key from the model's seed; words: the piece,
+the step number, the purpose) and whose results are added in a fixed order:
+
+* the bath by blocks of :data:`BLOCK` particles, block b from stream (b, step, 0): each
+  particle's d normals and then (``paper``, ``maxwell``) the uniform that makes it an
+  initiator (probability p);
+* the collisions:
+
+  - ``hard_sphere``: a cell's collisions touch its own members only, so all cells at once,
+    cell c from stream (c, step, 1) (:func:`granukin.langevin._bird_kernels.cells_step`);
+  - ``paper``, ``maxwell``: an initiator's candidates and partner lie in the 3^d cells around
+    its own. The cell grid has nc = 3 m cells a side (side >= l; floor(L/l) rounded down to a
+    multiple of 3) and the cells are coloured by their digits mod 3: two cells of one colour
+    are 3 or more cells apart along some axis (the torus included), so their 3^d
+    neighbourhoods are disjoint. The 3^d colours are taken in turn; within one, the cells
+    run at once, each taking its initiators in index order, initiator i drawing its partner
+    and direction from stream (i, step, 1). With nc = 1 one cell holds everyone and the
+    collisions run on one thread.
+
+``hard_sphere`` is then the serial kernel's Markov chain exactly (its cells are independent),
+with other random numbers. ``paper`` and ``maxwell`` are the same model (each particle an
+initiator with probability p, its partner among the particles within l as they are then);
+only the order in which a step's initiators collide differs (index order in the serial
+kernel, colour by colour and cell by cell here), which changes a step's law only where two
+initiators share candidates, at order p^2; the physics tests of tests/test_bird.py run on
+both. Energies and counts are summed per piece and the pieces in order. :class:`granukin.langevin.bird.Bird` takes this
+scheme with ``scheme = 'threaded'``, or ``'auto'`` from N = :data:`PARALLEL_MIN` on.
+
+Per step: five calls from Python (about 40 us at N = 300) and 3 + 3^d parallel regions.
+The cell sort is a counting sort on P threads (one count per cell and thread: 8 P bytes a
+cell); tasks of the collision pass are handed out one at a time (clustered cells differ in
+load). On one thread a step costs more than the serial kernel's at small p: a counter-based
+normal costs ~6 ns against numpy's ~4 (benchmarks/bird.md, "Threads").
+"""
+from __future__ import annotations
+
+import numba
+import numpy as np
+from numba import njit, prange, uint64
+
+from . import _bird_kernels as K
+from . import workspace  # noqa: F401  (its OpenMP settings, before numba starts its threads)
+from ._counter_rng import normal, reset, stream, uniform
+
+#: from this many particles on, Bird's scheme 'auto' is this one (the serial kernel below)
+PARALLEL_MIN = 32768
+#: particles per block of the bath's noise
+BLOCK = 4096
+#: cells per task of the hard-sphere collisions
+CHUNK = 256
+#: cells holding an initiator per task (paper, maxwell)
+ACTIVE_CHUNK = 8
+BATH, CELLS = 0, 1
+
+
+def threaded_cells(kernel: str, nc: int) -> int:
+    """Cells per side for this scheme: the serial kernel's nc, for ``paper``/``maxwell``
+    rounded down to a multiple of 3 (the colouring; the side stays >= l)."""
+    return nc if kernel == "hard_sphere" or nc < 3 else 3 * (nc // 3)
+
+
+def colours(d: int, nc: int) -> np.ndarray:
+    """The colour of each cell of an nc^d grid (:func:`granukin.langevin._bird_kernels.build_cells`'s
+    encoding): its digits mod 3 read base 3, in [0, 3^d); nc = 1: one colour."""
+    c = np.arange(nc ** d, dtype=np.int64)
+    col = np.zeros_like(c)
+    if nc > 1:
+        for k in range(d):
+            col += (c % nc % 3) * 3 ** k
+            c //= nc
+    return col
+
+
+@njit(cache=True, parallel=True)
+def sort_cells(cell_of, start, order, counts):
+    """:func:`granukin.langevin._bird_kernels.sort_cells` on P = counts.shape[0] threads, the
+    same arrays (a stable counting sort has one result): particles cut into P runs of index,
+    counts[p, c] the run's members of cell c, then their offsets, then each run scattered.
+    Returns the fullest cell's count."""
+    N = cell_of.size
+    P, ncell = counts.shape
+    for p in prange(P):
+        counts[p, :] = 0
+        for i in range(p * N // P, (p + 1) * N // P):
+            counts[p, cell_of[i]] += 1
+    total = np.zeros(P + 1, np.int64)
+    most = np.zeros(P, np.int64)
+    for b in prange(P):
+        t = 0
+        for c in range(b * ncell // P, (b + 1) * ncell // P):
+            m = 0
+            for p in range(P):
+                m += counts[p, c]
+            most[b] = max(most[b], m)
+            t += m
+        total[b + 1] = t
+    for b in range(P):
+        total[b + 1] += total[b]
+    for b in prange(P):
+        at = total[b]
+        for c in range(b * ncell // P, (b + 1) * ncell // P):
+            start[c] = at
+            for p in range(P):
+                k = counts[p, c]
+                counts[p, c] = at
+                at += k
+    start[ncell] = N
+    for p in prange(P):
+        for i in range(p * N // P, (p + 1) * N // P):
+            c = cell_of[i]
+            order[counts[p, c]] = i
+            counts[p, c] += 1
+    return most.max()
+
+
+@njit(cache=True)
+def _active(inits, n_init, cell_of, colour, ncol, seen, act, act_start):
+    """The cells holding an initiator (block b's in ``inits[b BLOCK:][:n_init[b]]``), grouped
+    by colour: colour k's in ``act[act_start[k]:act_start[k+1]]`` (in the order of their
+    lowest initiator). ``seen`` (one flag a cell, all False) is work space, left all False."""
+    counts = np.zeros(ncol + 1, np.int64)
+    n = 0
+    for b in range(n_init.size):
+        for t in range(b * BLOCK, b * BLOCK + n_init[b]):
+            c = cell_of[inits[t]]
+            if not seen[c]:
+                seen[c] = True
+                act[n] = c
+                n += 1
+                counts[colour[c] + 1] += 1
+    for k in range(ncol):
+        counts[k + 1] += counts[k]
+    act_start[:] = counts
+    tmp = act[:n].copy()
+    for t in range(n):
+        c = tmp[t]
+        seen[c] = False
+        k = colour[c]
+        act[counts[k]] = c
+        counts[k] += 1
+
+
+@njit(cache=True)
+def _bath_block(v, a, s, p, k0, k1, step, b, sums, init, inits, n_init):
+    """Block b of :func:`_bath`: its sums of |v|^2 before and after and of v in ``sums[b]``;
+    its initiators flagged in ``init`` and listed in ``inits[b BLOCK:]``, n_init[b] of them."""
+    rng = stream(k0, k1)
+    reset(rng, uint64(b), step, uint64(BATH))
+    d = v.shape[1]
+    before = after = m0 = m1 = m2 = 0.0
+    n = 0
+    for i in range(b * BLOCK, min(v.shape[0], (b + 1) * BLOCK)):
+        for q in range(d):
+            w = v[i, q]
+            before += w * w
+            w = a * w + s * normal(rng) if s != 0.0 else a * w
+            after += w * w
+            v[i, q] = w
+        m0 += v[i, 0]
+        if d > 1:
+            m1 += v[i, 1]
+        if d > 2:
+            m2 += v[i, 2]
+        if p > 0.0:
+            init[i] = uniform(rng) < p
+            if init[i]:
+                inits[b * BLOCK + n] = i
+                n += 1
+    sums[b, 0], sums[b, 1], n_init[b] = before, after, n
+    sums[b, 2], sums[b, 3], sums[b, 4] = m0, m1, m2
+
+
+@njit(cache=True)
+def _centre_block(v, mean, b, sums):
+    """v -= mean in block b; sum |v|^2 after in ``sums[b, 1]``."""
+    e = 0.0
+    for i in range(b * BLOCK, min(v.shape[0], (b + 1) * BLOCK)):
+        for q in range(v.shape[1]):
+            v[i, q] -= mean[q]
+            e += v[i, q] * v[i, q]
+    sums[b, 1] = e
+
+
+@njit(cache=True, parallel=True)
+def _bath(v, a, s, remove_com, p, k0, k1, step, sums, init, inits, n_init):
+    """thermostats.apply's map v <- a v + s xi, the xi by blocks, and the initiators
+    (module doc; p = 0: none drawn; :func:`_bath_block`); ``sums`` (blocks, 5) is work space.
+    Returns the energy injected."""
+    N, d = v.shape
+    nb = sums.shape[0]
+    for b in prange(nb):
+        _bath_block(v, a, s, p, k0, k1, step, b, sums, init, inits, n_init)
+    before = 0.0
+    after = 0.0
+    for b in range(nb):
+        before += sums[b, 0]
+        after += sums[b, 1]
+    if remove_com:
+        mean = np.zeros(d)
+        for b in range(nb):
+            for q in range(d):
+                mean[q] += sums[b, 2 + q]
+        mean /= N
+        for b in prange(nb):
+            _centre_block(v, mean, b, sums)
+        after = 0.0
+        for b in range(nb):
+            after += sums[b, 1]
+    return 0.5 * (after - before)
+
+
+@njit(cache=True, parallel=True)
+def _flight(x, v, dt, L, nc, cell_of):
+    """x <- x + v dt, and each particle's cell (:func:`granukin.langevin._bird_kernels.cell_index`)."""
+    inv = nc / L
+    for i in prange(x.shape[0]):
+        for q in range(x.shape[1]):
+            x[i, q] += v[i, q] * dt
+        cell_of[i] = K.cell_index(x, i, inv, nc)
+
+
+@njit(cache=True)
+def _hard_sphere_task(v, start, order, r, rate, k0, k1, step, last, gpre, no_repeat, t, diss, coll):
+    """Cells t CHUNK .. (t+1) CHUNK - 1 of :func:`_hard_spheres`, cell c from stream (c, step, 1)."""
+    diss[t], coll[t] = K.cells_step(v, start, order, t * CHUNK, min(start.size - 1, (t + 1) * CHUNK), r, rate,
+                                    stream(k0, k1), np.empty(v.shape[1]), last, gpre, no_repeat, step, CELLS)
+
+
+@njit(cache=True, parallel=True)
+def _hard_spheres(v, start, order, r, rate, k0, k1, step, last, gpre, no_repeat, diss, coll):
+    """Every cell's collisions (:func:`granukin.langevin._bird_kernels.cells_step`), CHUNK cells
+    a task; per task sums in ``diss``, ``coll``."""
+    for t in prange(diss.size):
+        _hard_sphere_task(v, start, order, r, rate, k0, k1, step, last, gpre, no_repeat, t, diss, coll)
+
+
+@njit(cache=True)
+def _initiator_task(x, v, L, l, nc, r, kernel, k0, k1, step, init, cell_of, start, order, cells, lo, hi,
+                    kmax):
+    """The initiators of cells[lo:hi] (one colour), in index order in each cell, initiator i
+    from stream (i, step, 1): (energy lost, collisions)."""
+    rng = stream(k0, k1)
+    cand = np.empty(kmax, np.int64)
+    gw = np.empty(kmax)
+    e = np.empty(x.shape[1])
+    lost, n = 0.0, 0
+    for idx in range(lo, hi):
+        c = cells[idx]
+        for m in range(start[c], start[c + 1]):
+            i = order[m]
+            if init[i]:
+                reset(rng, uint64(i), step, uint64(CELLS))
+                dc, hit = K.initiate(i, x, v, L, l, nc, cell_of, start, order, cand, gw, kernel, r, rng, e)
+                lost += dc
+                n += hit
+    return lost, n
+
+
+@njit(cache=True, parallel=True)
+def _initiators(x, v, L, l, nc, r, kernel, k0, k1, step, init, cell_of, start, order, act, act_start,
+                kmax, diss, coll):
+    """PAPER / MAXWELL collisions colour by colour (module doc) in the cells :func:`_active`
+    found, ACTIVE_CHUNK of a colour a task; per task sums in ``diss``, ``coll`` (tasks
+    numbered through the colours); returns how many tasks."""
+    offset = 0
+    for k in range(act_start.size - 1):
+        lo, hi = act_start[k], act_start[k + 1]
+        ntask = (hi - lo + ACTIVE_CHUNK - 1) // ACTIVE_CHUNK
+        for t in prange(ntask):
+            diss[offset + t], coll[offset + t] = _initiator_task(
+                x, v, L, l, nc, r, kernel, k0, k1, step, init, cell_of, start, order, act,
+                lo + t * ACTIVE_CHUNK, min(hi, lo + (t + 1) * ACTIVE_CHUNK), kmax)
+        offset += ntask
+    return offset
+
+
+def advance(sim, n: int) -> tuple[float, float, int, float, float]:
+    """Make n steps of ``sim`` (a :class:`granukin.langevin.bird.Bird`) in place; returns
+    (injected, dissipated, collisions, kinetic_integral, KE) as the serial kernel's advance."""
+    x, v, N, d, dt = sim.x, sim.v, sim.N, sim.d, sim.dt
+    k0, k1 = (np.uint64(k) for k in sim._key)
+    hs = sim.kernel == "hard_sphere"
+    sums = np.empty((-(-N // BLOCK), 5))
+    init, inits, n_init = np.zeros(N, np.bool_), np.empty(N, np.int64), np.zeros(sums.shape[0], np.int64)
+    ncell = sim.nc ** d
+    if hs:
+        tasks = -(-ncell // CHUNK)
+    else:
+        ncol = 3 ** d if sim.nc > 1 else 1
+        tasks = N // ACTIVE_CHUNK + ncol + 1
+        seen, act, act_start = np.zeros(ncell, np.bool_), np.empty(N, np.int64), np.empty(ncol + 1, np.int64)
+    diss, coll = np.zeros(tasks), np.zeros(tasks, np.int64)
+    P = numba.get_num_threads()
+    counts = np.empty((P, ncell), np.int64) if P > 1 else None
+    inj_all = diss_all = kin = 0.0
+    ncoll = 0
+    KE = sim.kinetic_energy()
+    for _ in range(int(n)):
+        step = np.uint64(sim._step)
+        sim._step += 1
+        inj = _bath(v, sim.a, sim.s, sim.remove_com, sim.p, k0, k1, step, sums, init, inits, n_init)
+        _flight(x, v, dt, sim.L, sim.nc, sim._cell_of)
+        if counts is None:
+            most = K.sort_cells(sim._cell_of, sim._start, sim._order)
+        else:
+            most = sort_cells(sim._cell_of, sim._start, sim._order, counts)
+        keep = numba.set_parallel_chunksize(1)   # collision tasks one by one: cells differ in load
+        if hs:
+            _hard_spheres(v, sim._start, sim._order, sim.r, sim.rate, k0, k1, step, sim._last, sim._gpre,
+                          sim.pairs == "no_repeat", diss, coll)
+            used = tasks
+        else:
+            _active(inits, n_init, sim._cell_of, sim._colour, ncol, seen, act, act_start)
+            used = _initiators(x, v, sim.L, sim.l, sim.nc, sim.r, sim._kernel, k0, k1, step, init,
+                               sim._cell_of, sim._start, sim._order, act, act_start,
+                               N if sim.nc == 1 else min(N, 3 ** d * most), diss, coll)
+        numba.set_parallel_chunksize(keep)
+        lost = float(diss[:used].sum())
+        ncoll += int(coll[:used].sum())
+        inj_all += inj
+        diss_all += lost
+        KE += inj - lost
+        kin += KE * dt
+    return inj_all, diss_all, ncoll, kin, KE
