@@ -54,9 +54,10 @@ def point(d, N, dt, kernel, repeats):
     """One point in this process: particle-steps per CPU second (median), the state's hash
     after the warm-up, and the floor of its draws."""
     from granukin.langevin import _bird_kernels as K
-    from granukin.langevin.bird import Bird
-    sim = Bird(d=d, N=N, L=N ** (1 / d), tau=100.0, T_F=1.0, r=0.7, dt=dt, tau_c=0.5, l=RANGE[d],
-               kernel=kernel, rng=1)
+    from granukin.langevin import bird
+    serial = {"scheme": "serial"} if "scheme" in bird.PARAMS else {}    # the serial kernel, in either tree
+    sim = bird.Bird(d=d, N=N, L=N ** (1 / d), tau=100.0, T_F=1.0, r=0.7, dt=dt, tau_c=0.5, l=RANGE[d],
+                    kernel=kernel, rng=1, **serial)
     sim.advance(int(round(2.0 / dt)))
     sha = hashlib.sha256(sim.x.tobytes() + sim.v.tobytes()).hexdigest()[:16]
     steps = max(5, int(round(0.5 / dt)))

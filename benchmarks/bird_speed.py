@@ -49,7 +49,7 @@ RANGE = {1: 0.4, 2: 0.63, 3: 0.8}
 
 def make(d, N):
     return Bird(d=d, N=N, L=N ** (1 / d), tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5,
-                l=RANGE[d], kernel="paper", rng=1)
+                l=RANGE[d], kernel="paper", scheme="serial", rng=1)
 
 
 def throughput(quick):
@@ -85,8 +85,9 @@ def memory():
         total = sum(a.nbytes for a in vars(sim).values() if isinstance(a, np.ndarray))
         print(f"| {d} | 1e+05 | {total / sim.N:.0f} |")
     code = ("import sys, resource; sys.path.insert(0, %r)\n"
-            "from langevin.bird import Bird\n"
-            "s = Bird(d=3, N=10**6, L=100.0, tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5, l=0.8, rng=1)\n"
+            "from granukin.langevin.bird import Bird\n"
+            "s = Bird(d=3, N=10**6, L=100.0, tau=1.0, T_F=1.0, r=0.5, dt=0.01, tau_c=0.5, l=0.8, scheme='serial', "
+            "rng=1)\n"
             "s.advance(5)\n"
             "print(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss)") % __file__.rsplit("/benchmarks/", 1)[0]
     rss = int(subprocess.run([sys.executable, "-c", code], capture_output=True, text=True,
