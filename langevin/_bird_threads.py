@@ -5,9 +5,9 @@ that draw their random numbers from their own counter-based streams
 (:func:`granukin.langevin._counter_rng.stream`, key from the model's seed; words: the piece,
 the step number, the purpose) and whose results are added in a fixed order:
 
-* the bath by blocks of :data:`BLOCK` particles, block b from stream (b, step, 0): each
-  particle's d normals and then (``paper``, ``maxwell``) the uniform that makes it an
-  initiator (probability p);
+* the bath by blocks of :data:`BLOCK` particles, block b's normals from stream (b, step, 0)
+  and (``paper``, ``maxwell``) the uniforms that make its particles initiators (probability
+  p) from stream (b, step, 2);
 * the collisions:
 
   - ``hard_sphere``: a cell's collisions touch its own members only, so all cells at once,
@@ -33,8 +33,9 @@ scheme with ``scheme = 'threaded'``, or ``'auto'`` from N = :data:`PARALLEL_MIN`
 Per step: five calls from Python (about 40 us at N = 300) and 3 + 3^d parallel regions.
 The cell sort is a counting sort on P threads (one count per cell and thread: 8 P bytes a
 cell); tasks of the collision pass are handed out one at a time (clustered cells differ in
-load). On one thread a step costs more than the serial kernel's at small p: a counter-based
-normal costs ~6 ns against numpy's ~4 (benchmarks/bird.md, "Threads").
+load). On one thread a paper/maxwell step costs 1.2-1.4x the serial kernel's, mostly in the bath
+(a Philox-ziggurat normal 6.4 ns against 5.5 from numpy's Generator; benchmarks/bird.md,
+"Threads").
 """
 from __future__ import annotations
 
@@ -44,7 +45,7 @@ from numba import njit, prange, uint64
 
 from . import _bird_kernels as K
 from . import workspace  # noqa: F401  (its OpenMP settings, before numba starts its threads)
-from ._counter_rng import normal, reset, stream, uniform
+from ._counter_rng import fill_normals, fill_uniforms, reset, stream
 
 #: from this many particles on, Bird's scheme 'auto' is this one (the serial kernel below)
 PARALLEL_MIN = 32768
@@ -54,7 +55,7 @@ BLOCK = 4096
 CHUNK = 256
 #: cells holding an initiator per task (paper, maxwell)
 ACTIVE_CHUNK = 8
-BATH, CELLS = 0, 1
+BATH, CELLS, INITIATORS = 0, 1, 2
 
 
 def threaded_cells(kernel: str, nc: int) -> int:
@@ -146,18 +147,21 @@ def _active(inits, n_init, cell_of, colour, ncol, seen, act, act_start):
 
 @njit(cache=True)
 def _bath_block(v, a, s, p, k0, k1, step, b, sums, init, inits, n_init):
-    """Block b of :func:`_bath`: its sums of |v|^2 before and after and of v in ``sums[b]``;
-    its initiators flagged in ``init`` and listed in ``inits[b BLOCK:]``, n_init[b] of them."""
-    rng = stream(k0, k1)
-    reset(rng, uint64(b), step, uint64(BATH))
+    """Block b of :func:`_bath`: its normals from stream (b, step, 0), its initiators' uniforms
+    from (b, step, 2) (:func:`granukin.langevin._counter_rng.fill_normals`, ``fill_uniforms``);
+    its sums of |v|^2 before and after and of v in ``sums[b]``; its initiators flagged in
+    ``init`` and listed in ``inits[b BLOCK:]``, n_init[b] of them."""
     d = v.shape[1]
+    lo, hi = b * BLOCK, min(v.shape[0], (b + 1) * BLOCK)
+    z = np.zeros((hi - lo) * d)
+    if s != 0.0:
+        fill_normals(k0, k1, uint64(b), step, uint64(BATH), z)
     before = after = m0 = m1 = m2 = 0.0
-    n = 0
-    for i in range(b * BLOCK, min(v.shape[0], (b + 1) * BLOCK)):
+    for i in range(lo, hi):
         for q in range(d):
             w = v[i, q]
             before += w * w
-            w = a * w + s * normal(rng) if s != 0.0 else a * w
+            w = a * w + s * z[(i - lo) * d + q] if s != 0.0 else a * w
             after += w * w
             v[i, q] = w
         m0 += v[i, 0]
@@ -165,10 +169,14 @@ def _bath_block(v, a, s, p, k0, k1, step, b, sums, init, inits, n_init):
             m1 += v[i, 1]
         if d > 2:
             m2 += v[i, 2]
-        if p > 0.0:
-            init[i] = uniform(rng) < p
+    n = 0
+    if p > 0.0:
+        u = np.empty(hi - lo)
+        fill_uniforms(k0, k1, uint64(b), step, uint64(INITIATORS), u)
+        for i in range(lo, hi):
+            init[i] = u[i - lo] < p
             if init[i]:
-                inits[b * BLOCK + n] = i
+                inits[lo + n] = i
                 n += 1
     sums[b, 0], sums[b, 1], n_init[b] = before, after, n
     sums[b, 2], sums[b, 3], sums[b, 4] = m0, m1, m2

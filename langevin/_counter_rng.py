@@ -180,12 +180,18 @@ _SCALE55 = 1.0 / 36028797018963968.0     # 2^-55
 
 @njit(cache=True, inline="always")
 def _ziggurat(rng):
-    """A standard normal from a stream: one 64-bit word (layer: 8 bits, sign: 1, abscissa: 55)
-    almost always (98.9 %); the wedges by rejection against exp(-x^2/2), the tail beyond r by
-    Marsaglia's exponential rejection."""
+    """A standard normal from a stream: :func:`_ziggurat_from` its next word."""
+    return _ziggurat_from(_next64(rng[0]), rng)
+
+
+@njit(cache=True)
+def _ziggurat_from(w, rng):
+    """A standard normal from the 64-bit word w (layer: 8 bits, sign: 1, abscissa: 55) when its
+    point lies in its layer's rectangle under the curve (98.9 %); else the wedge by rejection
+    against exp(-x^2/2), the tail beyond r by Marsaglia's exponential rejection, the further
+    words from the stream ``rng``."""
     u = rng[0]
     while True:
-        w = _next64(u)
         i = np.int64(w & uint64(0xFF))
         sign = -1.0 if (w >> uint64(8)) & uint64(1) else 1.0
         rabs = w >> uint64(9)
@@ -200,6 +206,53 @@ def _ziggurat(rng):
                     return sign * (_ZR + xt)
         if _ZF[i] + uniform(rng) * (_ZF[i + 1] - _ZF[i]) < math.exp(-0.5 * x * x):
             return sign * x
+        w = _next64(u)
+
+
+#: where a block's slow-path words start, in the stream of its fast ones (blocks 0, 1, ...)
+_SLOW = 1 << 63
+
+
+@njit(cache=True, inline="always")
+def _fast(w, slow):
+    """The normal of word w: its rectangle at once, else :func:`_ziggurat_from` on ``slow``."""
+    i = np.int64(w & uint64(0xFF))
+    rabs = w >> uint64(9)
+    if rabs < _ZK[i]:
+        x = rabs * _SCALE55 * _ZX[i]
+        return -x if (w >> uint64(8)) & uint64(1) else x
+    return _ziggurat_from(w, slow)
+
+
+@njit(cache=True)
+def fill_normals(k0, k1, c1, c2, c3, out):
+    """out[t] = the standard normal of word t of stream (c1, c2, c3) (:func:`_ziggurat_from`),
+    the slow path's further words from the same stream's blocks 2^63 on: the block's words
+    in registers, ~2x faster than :func:`normal` a draw where stores alias the stream."""
+    slow = stream(k0, k1)
+    reset(slow, c1, c2, c3)
+    slow[0][_J] = uint64(_SLOW)
+    n = out.size
+    for j in range(n // 4):
+        w0, w1, w2, w3 = philox(uint64(j), c1, c2, c3, k0, k1)
+        out[4 * j] = _fast(w0, slow)
+        out[4 * j + 1] = _fast(w1, slow)
+        out[4 * j + 2] = _fast(w2, slow)
+        out[4 * j + 3] = _fast(w3, slow)
+    if n % 4:
+        w = philox(uint64(n // 4), c1, c2, c3, k0, k1)
+        for t in range(n % 4):
+            out[4 * (n // 4) + t] = _fast(w[0] if t == 0 else (w[1] if t == 1 else w[2]), slow)
+
+
+@njit(cache=True)
+def fill_uniforms(k0, k1, c1, c2, c3, out):
+    """out[t] = the uniform of word t of stream (c1, c2, c3) (the rule of :func:`uniform`)."""
+    n = out.size
+    for j in range((n + 3) // 4):
+        w = philox(uint64(j), c1, c2, c3, k0, k1)
+        for t in range(min(4, n - 4 * j)):
+            out[4 * j + t] = (w[t] >> uint64(11)) * _U53
 
 
 @overload(poisson, inline="always")

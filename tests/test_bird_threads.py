@@ -59,18 +59,40 @@ def test_a_streams_uniforms_are_its_words_top_53_bits_in_order():
     assert list(got) == [float(w >> np.uint64(11)) * 2.0 ** -53 for w in words]
 
 
-def test_ziggurat_normals_are_standard_normal():
-    """2e6 normals of one stream: KS p > 1e-3; mean, variance, fourth moment within 4
-    standard errors (1, sqrt 2, sqrt 96 over sqrt n); the share beyond the base strip
-    |x| > r = 3.654 (the tail branch) within 4 binomial errors of 2 (1 - Phi(r))."""
+@pytest.mark.parametrize("how", ("normal", "fill_normals"))
+def test_ziggurat_normals_are_standard_normal(how):
+    """2e6 normals of one stream, drawn one by one or by fill_normals (the bath's): KS
+    p > 1e-3; mean, variance, fourth moment within 4 standard errors (1, sqrt 2, sqrt 96
+    over sqrt n); the share beyond the base strip |x| > r = 3.654 (the tail branch) within 4
+    binomial errors of 2 (1 - Phi(r))."""
     n = 2_000_000
-    z = _draws(*_u(11, 12, 0, 0, 0), n, 1, 0.0)
+    if how == "normal":
+        z = _draws(*_u(11, 12, 0, 0, 0), n, 1, 0.0)
+    else:
+        z = np.empty(n + 3)                  # not a multiple of 4: the last block's part too
+        C.fill_normals(*_u(11, 12, 0, 0, 0), z)
     assert stats.kstest(z, "norm").pvalue > 1e-3
     assert abs(z.mean()) < 4 / math.sqrt(n)
     assert abs(np.mean(z * z) - 1) < 4 * math.sqrt(2 / n)
     assert abs(np.mean(z ** 4) - 3) < 4 * math.sqrt(96 / n)
     p = 2 * stats.norm.sf(C._ZR)
     assert abs(np.mean(np.abs(z) > C._ZR) - p) < 4 * math.sqrt(p * (1 - p) / n)
+
+
+def test_filled_uniforms_and_normals_are_the_streams_words():
+    """fill_uniforms gives the uniforms a stream draws one by one (10 of them, across three
+    blocks); fill_normals' fast-path draws are the normals those words give one by one."""
+    words = _u(3, 4, 2, 9, 2)
+    u = np.empty(10)
+    C.fill_uniforms(*words, u)
+    assert list(u) == list(_draws(*words, 10, 0, 0.0))
+    z = np.empty(4000)
+    C.fill_normals(*words, z)
+    one = _draws(*words, 4000, 1, 0.0)
+    # one by one, a slow-path draw takes further words of the same run, so the two agree up
+    # to the first slow path (1.1 % of the words)
+    first = int(np.argmax(z != one))
+    assert first > 0 and np.array_equal(z[:first], one[:first])
 
 
 def test_ziggurat_layers_have_equal_area_and_close_at_zero():
