@@ -286,49 +286,70 @@ def _initiators(x, v, L, l, nc, r, kernel, k0, k1, step, init, cell_of, start, o
     return offset
 
 
+class _Work:
+    """The scheme's arrays of one Bird, made at its first threaded ``advance`` and kept (the
+    sort's counts remade when numba's thread count changes)."""
+
+    def __init__(self, sim):
+        N, d = sim.N, sim.d
+        self.ncell = sim.nc ** d
+        self.sums = np.empty((-(-N // BLOCK), 5))
+        self.init, self.inits = np.zeros(N, np.bool_), np.empty(N, np.int64)
+        self.n_init = np.zeros(self.sums.shape[0], np.int64)
+        if sim.kernel == "hard_sphere":
+            self.ncol, tasks = 0, -(-self.ncell // CHUNK)
+        else:
+            self.ncol = 3 ** d if sim.nc > 1 else 1
+            tasks = N // ACTIVE_CHUNK + self.ncol + 1
+            self.seen, self.act = np.zeros(self.ncell, np.bool_), np.empty(N, np.int64)
+            self.act_start = np.empty(self.ncol + 1, np.int64)
+        self.diss, self.coll = np.zeros(tasks), np.zeros(tasks, np.int64)
+        self.counts = None
+
+    def sort_counts(self):
+        """(P, cells) counts for :func:`sort_cells` on numba's P threads; None for one."""
+        P = numba.get_num_threads()
+        if P == 1:
+            return None
+        if self.counts is None or self.counts.shape[0] != P:
+            self.counts = np.empty((P, self.ncell), np.int64)
+        return self.counts
+
+
 def advance(sim, n: int) -> tuple[float, float, int, float, float]:
     """Make n steps of ``sim`` (a :class:`granukin.langevin.bird.Bird`) in place; returns
     (injected, dissipated, collisions, kinetic_integral, KE) as the serial kernel's advance."""
     x, v, N, d, dt = sim.x, sim.v, sim.N, sim.d, sim.dt
     k0, k1 = (np.uint64(k) for k in sim._key)
-    hs = sim.kernel == "hard_sphere"
-    sums = np.empty((-(-N // BLOCK), 5))
-    init, inits, n_init = np.zeros(N, np.bool_), np.empty(N, np.int64), np.zeros(sums.shape[0], np.int64)
-    ncell = sim.nc ** d
-    if hs:
-        tasks = -(-ncell // CHUNK)
-    else:
-        ncol = 3 ** d if sim.nc > 1 else 1
-        tasks = N // ACTIVE_CHUNK + ncol + 1
-        seen, act, act_start = np.zeros(ncell, np.bool_), np.empty(N, np.int64), np.empty(ncol + 1, np.int64)
-    diss, coll = np.zeros(tasks), np.zeros(tasks, np.int64)
-    P = numba.get_num_threads()
-    counts = np.empty((P, ncell), np.int64) if P > 1 else None
+    if sim._work is None:
+        sim._work = _Work(sim)
+    w = sim._work
+    counts = w.sort_counts()
     inj_all = diss_all = kin = 0.0
     ncoll = 0
     KE = sim.kinetic_energy()
     for _ in range(int(n)):
         step = np.uint64(sim._step)
         sim._step += 1
-        inj = _bath(v, sim.a, sim.s, sim.remove_com, sim.p, k0, k1, step, sums, init, inits, n_init)
+        inj = _bath(v, sim.a, sim.s, sim.remove_com, sim.p, k0, k1, step, w.sums, w.init, w.inits, w.n_init)
         _flight(x, v, dt, sim.L, sim.nc, sim._cell_of)
         if counts is None:
             most = K.sort_cells(sim._cell_of, sim._start, sim._order)
         else:
             most = sort_cells(sim._cell_of, sim._start, sim._order, counts)
         keep = numba.set_parallel_chunksize(1)   # collision tasks one by one: cells differ in load
-        if hs:
+        if not w.ncol:
             _hard_spheres(v, sim._start, sim._order, sim.r, sim.rate, k0, k1, step, sim._last, sim._gpre,
-                          sim.pairs == "no_repeat", diss, coll)
-            used = tasks
+                          sim.pairs == "no_repeat", w.diss, w.coll)
+            used = w.diss.size
         else:
-            _active(inits, n_init, sim._cell_of, sim._colour, ncol, seen, act, act_start)
-            used = _initiators(x, v, sim.L, sim.l, sim.nc, sim.r, sim._kernel, k0, k1, step, init,
-                               sim._cell_of, sim._start, sim._order, act, act_start,
-                               N if sim.nc == 1 else min(N, 3 ** d * most), diss, coll)
+            _active(w.inits, w.n_init, sim._cell_of, sim._colour, w.ncol, w.seen, w.act, w.act_start)
+            used = _initiators(x, v, sim.L, sim.l, sim.nc, sim.r, sim._kernel, k0, k1, step, w.init,
+                               sim._cell_of, sim._start, sim._order, w.act, w.act_start,
+                               N if sim.nc == 1 else min(N, 3 ** d * most), w.diss, w.coll)
         numba.set_parallel_chunksize(keep)
-        lost = float(diss[:used].sum())
-        ncoll += int(coll[:used].sum())
+        lost = float(w.diss[:used].sum())
+        ncoll += int(w.coll[:used].sum())
         inj_all += inj
         diss_all += lost
         KE += inj - lost

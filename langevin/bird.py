@@ -329,6 +329,7 @@ class Bird(ParticleModel):
             self.nc = _bird_threads.threaded_cells(kernel, self.nc)
             self._key, self._step = key(key_seq), 0
             self._colour = _bird_threads.colours(self.d, self.nc)
+            self._work = None                        # its arrays, made at the first advance
         self.rate = (sigma_total(self.d, self.sigma) * self.dt / (self.L / self.nc) ** self.d
                      if kernel == "hard_sphere" else 0.0)
         self._kernel = K.KERNELS[kernel]

@@ -193,20 +193,23 @@ def _threaded(N=3000, **kw):
 
 @pytest.mark.parametrize("case", CASES)
 def test_same_numbers_on_one_and_two_threads_and_in_chunks(case, numba_threads):
-    """A threaded run (N = 3000, seed 5, 30 steps) has one state on 1 and 2 threads and
-    as 30 steps or 10 + 20; its energies and collision count too; injected - dissipated is
-    the change of kinetic energy to round-off."""
+    """A threaded run (N = 3000, seed 5, 30 steps) has one state on 1 and 2 threads, as 30
+    steps or 10 + 20, and as 10 steps on 1 thread then 20 on 2 (its kept arrays follow the
+    thread count); its collision count too; injected - dissipated is the change of kinetic
+    energy to round-off."""
     runs = []
-    for threads, chunks in ((1, (30,)), (2, (30,)), (2, (10, 20))):
-        with numba_threads(threads):
-            sim = _threaded(**case)
-            E0 = sim.kinetic_energy()
-            cs = [sim.advance(n) for n in chunks]
+    for threads, chunks in ((1, (30,)), (2, (30,)), (2, (10, 20)), ((1, 2), (10, 20))):
+        sim = _threaded(**case)
+        E0 = sim.kinetic_energy()
+        cs = []
+        for t, n in zip(threads if isinstance(threads, tuple) else (threads,) * len(chunks), chunks):
+            with numba_threads(t):
+                cs.append(sim.advance(n))
         inj, diss = sum(c.injected for c in cs), sum(c.dissipated for c in cs)
         assert sim.threaded and sum(c.collisions for c in cs) > 0
         assert inj - diss == pytest.approx(sim.kinetic_energy() - E0, abs=1e-9 * E0)
         runs.append((_state(sim), sum(c.collisions for c in cs)))
-    assert runs[1] == runs[0] and runs[2] == runs[0]
+    assert runs[1] == runs[0] and runs[2] == runs[0] and runs[3] == runs[0]
 
 
 _RUN = """
