@@ -34,8 +34,8 @@ Per step: five calls from Python (about 40 us at N = 300) and 3 + 3^d parallel r
 The cell sort is a counting sort on P threads (one count per cell and thread: 8 P bytes a
 cell); tasks of the collision pass are handed out one at a time (clustered cells differ in
 load). On one thread a paper/maxwell step costs 1.2-1.4x the serial kernel's, mostly in the bath
-(a Philox-ziggurat normal 6.4 ns against 5.5 from numpy's Generator; benchmarks/bird.md,
-"Threads").
+(a Philox-ziggurat normal 4.9-6.4 ns against 3.0-5.5 from numpy's Generator;
+benchmarks/bird.md, "Threads").
 """
 from __future__ import annotations
 
@@ -297,7 +297,7 @@ class _Work:
         self.init, self.inits = np.zeros(N, np.bool_), np.empty(N, np.int64)
         self.n_init = np.zeros(self.sums.shape[0], np.int64)
         if sim.kernel == "hard_sphere":
-            self.ncol, tasks = 0, -(-self.ncell // CHUNK)
+            tasks = -(-self.ncell // CHUNK)
         else:
             self.ncol = 3 ** d if sim.nc > 1 else 1
             tasks = N // ACTIVE_CHUNK + self.ncol + 1
@@ -338,7 +338,7 @@ def advance(sim, n: int) -> tuple[float, float, int, float, float]:
         else:
             most = sort_cells(sim._cell_of, sim._start, sim._order, counts)
         keep = numba.set_parallel_chunksize(1)   # collision tasks one by one: cells differ in load
-        if not w.ncol:
+        if sim.kernel == "hard_sphere":
             _hard_spheres(v, sim._start, sim._order, sim.r, sim.rate, k0, k1, step, sim._last, sim._gpre,
                           sim.pairs == "no_repeat", w.diss, w.coll)
             used = w.diss.size

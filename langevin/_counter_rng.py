@@ -180,8 +180,9 @@ _SCALE55 = 1.0 / 36028797018963968.0     # 2^-55
 
 @njit(cache=True, inline="always")
 def _ziggurat(rng):
-    """A standard normal from a stream: :func:`_ziggurat_from` its next word."""
-    return _ziggurat_from(_next64(rng[0]), rng)
+    """A standard normal from a stream: :func:`_fast` on its next word, the slow path's words
+    from the stream itself."""
+    return _fast(_next64(rng[0]), rng)
 
 
 @njit(cache=True)
@@ -228,12 +229,12 @@ def _fast(w, slow):
 def fill_normals(k0, k1, c1, c2, c3, out):
     """out[t] = the standard normal of word t of stream (c1, c2, c3) (:func:`_ziggurat_from`),
     the slow path's further words from the same stream's blocks 2^63 on: the block's words
-    in registers, ~2x faster than :func:`normal` a draw where stores alias the stream."""
+    in registers, ~3x faster than :func:`normal` a draw where stores alias the stream."""
     slow = stream(k0, k1)
     reset(slow, c1, c2, c3)
     slow[0][_J] = uint64(_SLOW)
     n = out.size
-    for j in range(n // 4):
+    for j in range(n // 4):                 # written out: a loop over the four words runs 2x slower
         w0, w1, w2, w3 = philox(uint64(j), c1, c2, c3, k0, k1)
         out[4 * j] = _fast(w0, slow)
         out[4 * j + 1] = _fast(w1, slow)
@@ -242,7 +243,7 @@ def fill_normals(k0, k1, c1, c2, c3, out):
     if n % 4:
         w = philox(uint64(n // 4), c1, c2, c3, k0, k1)
         for t in range(n % 4):
-            out[4 * (n // 4) + t] = _fast(w[0] if t == 0 else (w[1] if t == 1 else w[2]), slow)
+            out[4 * (n // 4) + t] = _fast(w[t], slow)
 
 
 @njit(cache=True)

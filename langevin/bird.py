@@ -341,10 +341,11 @@ class Bird(ParticleModel):
         self._cell_of = np.empty(N, np.int64)
         self._start = np.empty(self.nc ** self.d + 1, np.int64)
         self._order = np.empty(N, np.int64)
-        self._cand = np.empty(N, np.int64)
-        self._gw = np.empty(N)
-        self._init = np.empty(N, np.int64)
-        self._e = np.empty(self.d)
+        if not self.threaded:                       # the serial kernel's buffers
+            self._cand = np.empty(N, np.int64)
+            self._gw = np.empty(N)
+            self._init = np.empty(N, np.int64)
+            self._e = np.empty(self.d)
         self._last = np.full(N, -1, np.int64)      # hard_sphere: each particle's latest partner,
         self._gpre = np.zeros(N)                   # and |g| just before that collision
 
