@@ -23,6 +23,7 @@ from scipy import optimize
 
 from granukin.langevin.workspace import work
 
+from . import _law_kernels
 from .rates import M_, N_, P0_, RateError, RateModel, m_, make, mu_
 
 
@@ -48,39 +49,34 @@ WINDOW = 4096   # the first window 0..n of the support tried (then doubled)
 TOL = 1e-12     # the fast solve's law is kept when it is self-consistent to this
 
 
-def _steps(rates: RateModel, N: int, M: int, P0: float, mu: float, k: np.ndarray) -> np.ndarray:
-    """``log(W_in(k) / W_out(k+1))`` (-inf where W_in(k) = 0)."""
+def _steps(rates: RateModel, N: int, M: int, P0: float, mu: float, lo: int, hi: int) -> np.ndarray:
+    """``log(W_in(k) / W_out(k+1))`` at k = lo..hi-1 (-inf where W_in(k) = 0); at the state
+    of ``rates.reference`` from its kept rates."""
+    kept = rates.reference(N, M)
+    if kept is not None and kept[:2] == (P0, mu):
+        w_in, w_out = kept[2][lo:hi], kept[3][lo + 1:hi + 1]
+    else:
+        k = rates.points(hi)
+        w_in, w_out = rates.w_in(k[lo:hi], P0, mu, N, M), rates.w_out(k[lo + 1:], P0, mu, N, M)
     with np.errstate(divide="ignore"):
-        return np.log(rates.w_in(k, P0, mu, N, M)) - np.log(rates.w_out(k + 1, P0, mu, N, M))
-
-
-def _cumsum(x: np.ndarray, start: float = 0.0) -> np.ndarray:
-    """``start, start + x[0], ...``: cumulative sums within blocks of 1024 and of the blocks'
-    totals, so that round-off grows as ~sqrt(1024) + sqrt(n / 1024) ulp, not sqrt(n)."""
-    n, B = x.size, 1024
-    padded = work("cumsum", (n + -n % B,))
-    padded[:n], padded[n:] = x, 0.0
-    blocks = np.cumsum(padded.reshape(-1, B), axis=1, out=padded.reshape(-1, B))
-    offsets = start + np.concatenate(([0.0], np.cumsum(blocks[:-1, -1])))
-    out = np.empty(n + 1)
-    out[0] = start
-    np.add(blocks, offsets[:, None], out=blocks)
-    out[1:] = padded[:n]
-    return out
+        step = np.log(w_in)
+        step -= np.log(w_out)
+    return step
 
 
 def log_weights(rates: RateModel, N: int, M: int, P0: float, mu: float,
                 upto: int | None = None, head: np.ndarray | None = None) -> np.ndarray:
     """``log f(m) = sum_{k<m} log(W_in(k) / W_out(k+1))``, m = 0..upto (default N;
     -inf where unreachable); ``head``, the values on 0..n, is extended. Summed as
-    ``c m + sum (step - c)`` (c: the last finite step) by :func:`_cumsum`: the partial sums
+    ``c m + sum (step - c)`` (c: the last finite step) in blocks (:func:`._law_kernels.cumsum`): the partial sums
     stay small where the tail is, and their round-off is ~10^-13 at n = 10^6 (the plain
     cumulative sum's ~10^-11 is not linear in m: no tilt undoes it)."""
     n = 0 if head is None else head.size - 1
-    step = _steps(rates, N, M, P0, mu, np.arange(n, N if upto is None else min(upto, N), dtype=float))
-    fin = step[np.isfinite(step)]
-    c = fin[-1] if fin.size else 0.0
-    tail = _cumsum(step - c, 0.0 if head is None else head[-1]) + c * np.arange(step.size + 1)
+    step = _steps(rates, N, M, P0, mu, n, N if upto is None else min(upto, N))
+    c = _law_kernels.last_finite(step)
+    tail = np.empty(step.size + 1)
+    _law_kernels.cumsum(step, c, 0.0 if head is None else head[-1], tail)
+    tail += c * rates.points(step.size)
     return tail if head is None else np.concatenate((head[:-1], tail))
 
 
@@ -104,31 +100,22 @@ def _next_window(y: np.ndarray, N: int) -> int:
     return min(new, N)
 
 
-def _moments(y: np.ndarray, m: np.ndarray, mb: np.ndarray | None = None) -> list:
-    """One pass over the weights ``w = e^y`` of the points ``m``: ``[log sum w, <m>, var m]``,
-    and ``<mb>, cov(m, mb)`` with ``mb``. Moments about the largest term, pairwise sums
-    (round-off ~log2(n) ulp); terms below e^-708 of the largest count as e^-708 (< 1e-300
-    relative: no subnormals). ``y`` is overwritten."""
-    j = int(np.argmax(y))
-    top = y[j]
-    y -= top
-    e = np.exp(np.maximum(y, FLOOR, out=y), out=y)
-    d, ed = np.subtract(m, m[j], out=work("moments d", m.shape)), work("moments ed", m.shape)
-    Q = e.sum()
-    np.multiply(e, d, out=ed)
-    d1 = ed.sum() / Q
-    out = [top + np.log(Q), m[j] + d1, max(np.multiply(ed, d, out=d).sum() / Q - d1 * d1, 0.0)]
+def _moments(b: np.ndarray, t: float, m: np.ndarray, mb: np.ndarray | None = None) -> list:
+    """One pass over the weights ``w = e^(b + t m)`` of the points ``m``: ``[log sum w, <m>,
+    var m]``, and ``<mb>, cov(m, mb)`` with ``mb``. Moments about the largest term; terms
+    below e^-708 of the largest count as e^-708 (< 1e-300 relative: no subnormals); sums in
+    runs, then pairwise (round-off ~20 ulp; :mod:`._law_kernels`)."""
+    y = work(f"moments {b.size > 4 * WINDOW}", b.shape)   # the coarse points' apart: no page faults
+    j, top = _law_kernels.shifted(b, t, m, FLOOR, y)
+    e = np.exp(y, out=y)
+    runs = work("moments runs", (5, -(-b.size // _law_kernels.RUN)))
+    Q, S1, S2, B1, C1 = _law_kernels.sums(e, m, m[j], e if mb is None else mb, mb is not None, runs)
+    d1 = S1 / Q
+    out = [top + np.log(Q), m[j] + d1, max(S2 / Q - d1 * d1, 0.0)]
     if mb is not None:
-        b1 = np.multiply(e, mb, out=d).sum() / Q
-        out += [b1, np.multiply(ed, mb, out=d).sum() / Q - d1 * b1]
+        b1 = B1 / Q
+        out += [b1, C1 / Q - d1 * b1]
     return out
-
-
-def _affine(b: np.ndarray, t: float, m: np.ndarray) -> np.ndarray:
-    """``b + t m`` in a work array of this thread (overwritten by the next call)."""
-    y = np.multiply(m, t, out=work("affine", m.shape))
-    y += b
-    return y
 
 
 def _start(logf: np.ndarray, mean: float, first: int) -> float:
@@ -140,12 +127,20 @@ def _start(logf: np.ndarray, mean: float, first: int) -> float:
     return float(np.log(r) - (slope if np.isfinite(slope) else 0.0))
 
 
-def _coarse(n: int):
-    """Every point below WINDOW and every 64th past it (the midpoints of runs of 64): the
-    indices into 0..n-1 and the log of each one's weight (0 or log 64). A Newton solve on
-    these first, then on all n points, takes one or two passes of the n."""
-    keep = np.r_[0:WINDOW, np.arange(WINDOW + 31, n, 64)]
-    return keep, np.where(keep < WINDOW, 0.0, np.log(64.0))
+def _coarse(n: int, h: int = 32):
+    """Every point below WINDOW, then nodes ``h`` apart, then the last < 2h points: the
+    indices into 0..n-1 and the log of each one's weight. The nodes' weights sum a smooth
+    ``f`` over their span as Simpson's rule and Euler-Maclaurin's ends,
+    ``sum_{m=a}^{e} f(m) = int_a^e f + (f(a) + f(e))/2 + O(f')``: relative error ~(h / width)^4
+    for a law of that width (was ~h / width with every 64th point), so that a Newton solve
+    on these first, then on all n points, ends in two passes of the n."""
+    J = 2 * ((n - 1 - WINDOW) // (2 * h))   # intervals, even
+    nodes = WINDOW + h * np.arange(J + 1)
+    w = np.full(J + 1, 2.0 * h / 3.0)
+    w[1::2] = 4.0 * h / 3.0
+    w[[0, -1]] = h / 3.0 + 0.5
+    keep = np.r_[0:WINDOW, nodes, nodes[-1] + 1:n]
+    return keep, np.log(np.r_[np.ones(WINDOW), w, np.ones(n - 1 - nodes[-1])])
 
 
 def _tilt(logf: np.ndarray, lam: float, s0: float | None = None) -> float:
@@ -168,7 +163,7 @@ def _newton_tilt(logf, m, lam, s, tol):
     ``tol`` (relative) and one step more."""
     lo, hi = -np.inf, np.inf
     for _ in range(200):
-        _, mean, var = _moments(_affine(logf, s, m), m)
+        _, mean, var = _moments(logf, s, m)
         if abs(mean - lam) <= tol * max(lam, 1.0):  # and its last Newton step
             return s + ((lam - mean) / var if var > 0 else 0.0)
         lo, hi = (s, hi) if mean < lam else (lo, s)
@@ -186,12 +181,14 @@ def _bracketed(x: float, step: float, lo: float, hi: float) -> float:
         (hi - 5.0) if np.isfinite(hi) else (lo + 5.0))
 
 
-def _normalised(x: np.ndarray) -> np.ndarray:
-    """``exp(x)`` normalised to sum 1, computed without overflow."""
-    y = x - x.max()
-    p = np.zeros_like(y)  # below -CUT, exp gives subnormals (slow arithmetic) or 0: treat as 0
-    np.exp(y, out=p, where=y > -CUT)
-    p /= p.sum()
+def _normalised(x: np.ndarray, size: int | None = None) -> np.ndarray:
+    """``exp(x)`` normalised to sum 1, computed without overflow, and zeros after it up to
+    ``size``."""
+    y = np.subtract(x, x.max(), out=work("normalised", x.shape))
+    p = np.zeros(x.size if size is None else size)
+    head = p[:x.size]   # below -CUT, exp gives subnormals (slow arithmetic) or 0: treat as 0
+    np.exp(y, out=head, where=y > -CUT)
+    head /= head.sum()
     return p
 
 
@@ -210,7 +207,7 @@ def _law(rates, N, M, P0, mu, hint=None):
             break
         n = _next_window(x - x.max(), N)
     hint["n"] = n
-    return np.pad(_normalised(x), (0, N - n)), s
+    return _normalised(x, N + 1), s
 
 
 def _residual(P, P0, mu, M, mb):
@@ -244,7 +241,8 @@ def _separable(model, N, M, uses_mu):
     """Self-consistent ``(P0, mu, hint)`` for rates separable in the state (all the built-in
     models); None where a solve fails. Where ``W(m) = g(P0, mu) h(m)`` at m >= 1, the steps
     ``log(W_in(k) / W_out(k+1))`` at k >= 1 move with the state by one ``D(P0, mu)``, and the
-    law of this module's first equation is, from ``b = log f`` at one reference state,
+    law of this module's first equation is, from ``b = log f`` at one reference state (bind's,
+    whose rates it keeps: :meth:`RateModel.reference`),
 
         log(P_m / P_0) = b(m) + a + t m,   m >= 1,   t = log z + D,   a = E - D     (sep)
 
@@ -257,7 +255,7 @@ def _separable(model, N, M, uses_mu):
     grown (:func:`_next_window`) until the law is below e^-700 at its end. The caller
     checks that the law is self-consistent (``TOL``)."""
     lam = N / M
-    P0, mu = 1.0 / (1.0 + lam), (1.0 / (M * lam ** model.mu_beta) if uses_mu else 1.0)
+    guess = 1.0 / (1.0 + lam), (1.0 / (M * lam ** model.mu_beta) if uses_mu else 1.0)
     k = np.array([0.0, 1.0])
     symbolic = _end_steps(model) if N > 2 else None
 
@@ -276,21 +274,24 @@ def _separable(model, N, M, uses_mu):
         """``b(m) - c (m - 1)`` on 0..n from the steps at the reference, and ``c``, its last
         finite step at k >= 1 (taken up by t), so that the sums stay small where the tail is
         (their round-off is not linear in m: a tilt does not undo it)."""
-        fin = raw[1:][np.isfinite(raw[1:])]
-        c = fin[-1] if fin.size else 0.0
-        return np.concatenate(([0.0], _cumsum(raw[1:] - c, raw[0]))), c
+        b, c = np.empty(raw.size + 1), _law_kernels.last_finite(raw[1:])
+        b[0] = 0.0
+        _law_kernels.cumsum(raw[1:], c, raw[0], b[1:])
+        return b, c
 
+    kept = model.reference(N, M)   # the reference state: bind's, whose rates are kept
+    P0, mu = kept[:2] if kept is not None else guess
     ref = ends(P0, mu)[0]
     n = _first_window(N, lam)
-    raw = _steps(model, N, M, P0, mu, np.arange(n, dtype=float))
+    raw = _steps(model, N, M, P0, mu, 0, n)
     b, c = shape(raw)
-    m, mb = np.arange(n + 1, dtype=float), model.mu_weights(n)
+    m, mb = model.points(n), model.mu_weights(n)
 
     def state(t, x, grid):
         """``G = log((1 - P0) <m> / lambda)`` at tilt t with ``x = (logit P0, log mu)``
         solved from normalisation and normaliser (from ``x``); dG/dt, x, and D, a. ``grid``:
         ``(b, m, m^mu_beta)`` at m >= 1 (``b`` with the log of each point's weight)."""
-        lQ, mean, var, *mo = _moments(_affine(grid[0], t, grid[1]), grid[1], grid[2] if uses_mu else None)
+        lQ, mean, var, *mo = _moments(grid[0], t, grid[1], grid[2] if uses_mu else None)
         de_dt = np.array([mean] + ([mean + mo[1] / mo[0]] if uses_mu else []))
         last = False
         for _ in range(50):
@@ -338,7 +339,7 @@ def _separable(model, N, M, uses_mu):
         return t, None
 
     t = _start(b, lam + 1.0, 1)
-    x = np.array([np.log(P0 / (1.0 - P0)), np.log(mu)][:1 + uses_mu])
+    x = np.array([np.log(guess[0] / (1.0 - guess[0])), np.log(guess[1])][:1 + uses_mu])
     while True:
         grid = (b[1:], m[1:], mb[1:])
         if n > 4 * WINDOW:  # first on the coarse points
@@ -353,14 +354,17 @@ def _separable(model, N, M, uses_mu):
         if now is None:
             return None
         x = now[2]
-        y = np.concatenate(([0.0], now[4] + b[1:] + t * m[1:]))  # log P_m / P_0
+        y = np.empty(n + 1)   # log P_m / P_0
+        y[0] = 0.0
+        np.add(b[1:], now[4], out=y[1:])
+        y[1:] += t * m[1:]
         if n == N or y[-1] < y.max() - CUT:
             break
-        raw = np.concatenate((raw, _steps(model, N, M, P0, mu, np.arange(n, _next_window(y, N), dtype=float))))
+        raw = np.concatenate((raw, _steps(model, N, M, P0, mu, n, _next_window(y, N))))
         n, c0 = raw.size, c
         b, c = shape(raw)
         t = min(t + c - c0, 0.0)  # the same law, but not rising at the new end
-        m, mb = np.arange(n + 1, dtype=float), model.mu_weights(n)
+        m, mb = model.points(n), model.mu_weights(n)
     P0, mu = 1.0 / (1.0 + np.exp(-x[0])), (np.exp(x[1]) if uses_mu else 1.0)
     return P0, mu, {"n": n, "s": t - now[3], "y": y, "mb": mb}
 
@@ -406,7 +410,7 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
     Law
         ``P`` on m = 0..N, and ``P0``, ``z``, ``mu``. Rates separable in the state (all the
         built-in models): Newton in log z, ``(P0, mu)`` solved at each step (:func:`_separable`),
-        3-4 O(n) passes at the largest window and one evaluation of the rates there; its
+        two O(n) passes at the largest window, with the rates that ``bind`` evaluated; its
         law (where the form is sympy's, else the law of the rates themselves at that state,
         two evaluations more) is kept if self-consistent to ``TOL``.
         Other rates: scipy's hybr, ~20 laws of O(N) each (:func:`_hybr`). n: the window
@@ -420,8 +424,8 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
         P[N] = 1.0
         return Law(m, P, 0.0, np.inf, model.mu(P, M))
     uses_mu = model.mu_beta is not None
-    if not model.uses_P0 and not uses_mu:
-        P, s = _law(model, N, M, 0.5, 1.0)
+    if not model.uses_P0 and not uses_mu:   # at bind's state, whose rates are kept
+        P, s = _law(model, N, M, *model.reference(N, M)[:2])
         return Law(m, P, float(P[0]), float(np.exp(s)), 1.0)
     fast = _separable(model, N, M, uses_mu) if N > 1 else None
     if fast is not None:
@@ -429,7 +433,7 @@ def stationary(rates, N: int, M: int, beta: float | None = None) -> Law:
         y, mb = hint.pop("y"), hint.pop("mb")   # log P_m/P_0 and m^mu_beta on 0..n
         mb = mb if uses_mu else None
         if model.separated:  # (sep) holds symbolically: its law is the rates' own
-            P, s = np.pad(_normalised(y), (0, N - hint["n"])), hint["s"]
+            P, s = _normalised(y, N + 1), hint["s"]
         else:
             P, s = _law(model, N, M, P0, mu, hint)
             mb = model.mu_weights(hint["n"]) if uses_mu else None   # its window may have grown

@@ -216,6 +216,15 @@ class RateModel:
         m = np.asarray(m)
         return tuple(np.where(m <= 0, 0.0, d(m, P0, mu, N, M)) for d in self._d["out"])
 
+    def points(self, n: int) -> np.ndarray:
+        """The occupancies ``0.0, 1.0, ..., n``, read-only (one table per model, made once
+        for the largest n asked)."""
+        kept = getattr(self, "_points", None)
+        if kept is None or kept.size <= n:
+            kept = self._points = np.arange(n + 1, dtype=float)
+            kept.flags.writeable = False
+        return kept[:n + 1]
+
     def mu_weights(self, n: int) -> np.ndarray:
         """``m^mu_beta`` for m = 0..n, with 0 at m = 0 (the normaliser runs over occupied
         boxes: it makes the departure probabilities sum to one), read-only (one table per
@@ -224,7 +233,7 @@ class RateModel:
             return np.zeros(n + 1)
         kept = getattr(self, "_weights", None)       # the largest table made so far, read-only
         if kept is None or kept.size <= n:
-            kept = self._weights = _powers(np.arange(n + 1, dtype=float), self.mu_beta)
+            kept = self._weights = _powers(self.points(n), self.mu_beta)
             kept.flags.writeable = False
         return kept[:n + 1]
 
@@ -255,14 +264,15 @@ class RateModel:
         ``W_in(m) >= 0`` with ``W_in(0) > 0``; and the landing normalisation of eq. (norm),
         ``sum_m W_in(m) M P_m = 1``, on test laws of mean ``lambda = N/M`` (Poisson and
         geometric). Raises :class:`RateError` naming the condition that fails. Cost: the
-        rates on m = 0..N at P0 = 0 and at the geometric law; at the other states checked
+        rates on m = 0..N at P0 = 0 (kept: :meth:`reference`); at the other states checked
         (P0 = 1/2 and 1 - 1/M) rates of the form ``g(P0, mu) h(m)`` in each branch (all the
-        built-in ones) are checked through ``g`` alone, O(1), others on m = 0..N again.
+        built-in ones) are checked through ``g`` alone, O(1), others on m = 0..N again;
+        the geometric law's landing sum likewise from the kept rates (:meth:`_landing`).
         """
         if N < 1 or M < 1:
             raise RateError(f"N = {N}, M = {M}: both must be integers >= 1")
         lam = N / M
-        m = np.arange(N + 1, dtype=float)
+        m = self.points(N)
         grid = np.array([0.0, 0.5, 1.0 - 1.0 / max(M, 2)])
         uses = False
         mus = sorted({1.0 / max(N, 1), 1.0 / max(lam * M, 1.0)})   # one value unless N/M*M rounds
@@ -283,16 +293,39 @@ class RateModel:
                 else:
                     refs[mu] = (P0, win, wout, max(np.max(np.abs(win)), np.max(np.abs(wout))))
         self._uses_P0 = uses
+        P0, win, wout = refs[mus[0]][:3]
+        for w in (win, wout):
+            w.flags.writeable = False
+        self._reference = (N, M, P0, mus[0], win, wout)
         if M > 1 and N > 1:
-            for label, k, P in _test_laws(N, M):
+            for label, k, P in _test_laws(N, M, m):
                 mu = self.mu(P, M, None if label == "geometric" else k)   # the geometric's k: 0..n
-                s = M * np.dot(self.w_in(k, P[0], mu, N, M), P)
+                s = M * (self._landing(P, mu) if label == "geometric" else
+                         np.dot(self.w_in(k, P[0], mu, N, M), P))
                 if abs(s - 1.0) > 1e-6:
                     raise RateError(
                         f"rates {self.name!r} violate the landing normalisation of eq. (norm): "
                         f"sum_m W_in(m) M P_m = {s:.6g} (must be 1) for the {label} law of mean "
                         f"lambda = {lam:.4g} (N = {N}, M = {M})")
         return self
+
+    def reference(self, N: int, M: int):
+        """``(P0, mu, W_in, W_out)``: the rates on m = 0..N at the first state :meth:`bind`
+        checked for these N, M (read-only), or None if it did not."""
+        kept = getattr(self, "_reference", None)
+        return kept[2:] if kept is not None and kept[:2] == (N, M) else None
+
+    def _landing(self, P, mu):
+        """``sum_m W_in(m) P_m`` for a law ``P`` on m = 0..n at the state ``(P[0], mu)``.
+        Rates of the separable form (:attr:`separated`): at m >= 1 the rates at the
+        reference state of :meth:`reference` times the ratio of the two states' W_in(1)
+        (two points evaluated, not n); others evaluated on 0..n."""
+        N, M, P0r, mur, win = self._reference[:5]
+        n = P.size - 1
+        if not (self._common and win[1] != 0):
+            return np.dot(self.w_in(self.points(n), P[0], mu, N, M), P)
+        w = self.w_in(self.points(1), P[0], mu, N, M)
+        return w[0] * P[0] + (w[1] / win[1]) * np.dot(win[1:n + 1], P[1:])
 
     def _check(self, win, wout, P0, N, M):
         """The pointwise conditions of :meth:`bind` on the rates ``win``, ``wout`` at m = 0..N."""
@@ -356,22 +389,24 @@ def _factors(exprs) -> tuple[tuple | None, bool]:
 
 
 def _powers(k: np.ndarray, beta: float) -> np.ndarray:
-    """``k^beta`` with 0 at k = 0 (the normaliser's weights, as ``mu_weights``)."""
-    with np.errstate(divide="ignore"):   # 0^beta at beta < 0: set to 0 below
+    """``k^beta`` with 0 at k = 0 (the normaliser's weights, as ``mu_weights``; ``k >= 0``)."""
+    with np.errstate(divide="ignore"):   # 0^beta at beta <= 0: set to 0 below
         out = k ** beta
-    out[k <= 0] = 0.0
+    if beta <= 0:
+        out[k <= 0] = 0.0
     return out
 
 
-def _test_laws(N: int, M: int):
-    """Laws with mean N/M and P_N = 0 on which eq. (norm) must hold, as ``(label, k, P)``:
+def _test_laws(N: int, M: int, m: np.ndarray):
+    """Laws with mean N/M and P_N = 0 on which eq. (norm) must hold, as ``(label, k, P)``
+    (``m``: the occupancies 0..N):
     the points k (m = 0 first) where the law is not zero in double precision, and P there.
     Geometric on m = 0..n, n <= N where it falls below e^-740; Poisson on m = 0 and the
     window around lambda where its log is above -745."""
     from scipy.special import gammaln
     lam = N / M
     n = min(N, int(740 * (lam + 1)) + 10)
-    k = np.arange(n + 1, dtype=float)
+    k = m[:n + 1]
     geo = np.exp(k * np.log(lam / (1 + lam)))
     # beyond lam - x or lam + y the Poisson tail is below e^-745 (Chernoff: e^(-x^2/(2 lam))
     # below; e^(-lam h(y/lam)), h(u) = (1 + u) log(1 + u) - u >= min(3u^2/8, 0.386 u), above)

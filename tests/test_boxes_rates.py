@@ -119,7 +119,7 @@ def test_the_poisson_test_law_is_whole_on_its_window(lam):
     from granukin.boxes.rates import _test_laws
     M = 1000 if lam < 100 else 100
     N = int(round(lam * M))
-    (_, kg, geo), (_, k, P) = _test_laws(N, M)
+    (_, kg, geo), (_, k, P) = _test_laws(N, M, np.arange(N + 1.0))
     full = poisson.pmf(np.arange(N + 1), lam)
     outside = np.setdiff1d(np.arange(N + 1), k.astype(int))
     assert np.all(full[outside] == 0.0)
