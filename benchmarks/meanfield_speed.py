@@ -212,7 +212,7 @@ def side_by_side(tree, quick):
             p = ours.force.pieces
             vs, order = _parallel.sort(a)
             vs, order = vs.copy(), order.copy()
-            w, out, s = np.empty(n), np.empty(n), np.empty((n + 1, p.inner.size))
+            w, out, s = np.empty(n + _kernels.SPAN), np.empty(n), np.empty((n + 1, p.inner.size))
             parts = [median_time(lambda: _parallel.sort(a), 5, 1),
                      median_time(lambda: _parallel.sort_from(a, order.copy()), 5, 1),
                      median_time(lambda: _kernels.sorted_force(a, vs, p.u_c, p.inner, p.outer, out, w, s,

@@ -128,16 +128,27 @@ def _first_after(vs, a, b, x, equal):
     return a
 
 
-@njit(cache=True, inline="always")
-def _far_below(w, j, i, x):
-    """1 if j < i and w[j] <= x, else 0, without a branch (w[min(j, i - 1)] is read)."""
-    return np.int64(j < i) & np.int64(w[min(j, i - 1)] <= x)
+#: the sorted force's window pointers move by a count over this many places at once
+#: (:func:`_sweep`); its work array ``w`` holds this many +inf after the N values
+SPAN = 4
 
 
 @njit(cache=True, inline="always")
-def _near_above(w, j, n, wi, u_c):
-    """1 if j < n and w[j] - wi < u_c, else 0, without a branch."""
-    return np.int64(j < n) & np.int64(w[min(j, n - 1)] - wi < u_c)
+def _count_below(w, lo, i, x):
+    """How many of w[lo], ..., w[lo + SPAN - 1] are at j < i and <= x (a prefix: w sorted)."""
+    c = 0
+    for r in range(SPAN):
+        c += np.int64(w[lo + r] <= x)
+    return min(lo + c, i) - lo
+
+
+@njit(cache=True, inline="always")
+def _count_near(w, hi, wi, u_c):
+    """How many of w[hi], ..., w[hi + SPAN - 1] have w[j] - wi < u_c (a prefix; +inf past N)."""
+    c = 0
+    for r in range(SPAN):
+        c += np.int64(w[hi + r] - wi < u_c)
+    return c
 
 
 @njit(cache=True)
@@ -146,12 +157,13 @@ def _sweep(w, vs, s, binom, u_c, inner, outer, out, i0, i1):
     sequential sweep from i = 0 has them at i0 (binary searches on the sorted w, vs).
 
     Where a window pointer moves on average more than once every 5 positions in the block,
-    it first takes three branch-free steps (by 4, 2, 1: up to 7 places) and loops only
-    beyond them: a loop whose trip count varies from one position to the next is
-    mispredicted about once a position (~25 ns of ~47 a particle for two_regime(0.1, 0, 0.3),
-    1.2-1.5x faster this way); where it rarely moves, the loop alone is the faster. The same
-    pointers either way, so the same numbers."""
-    n = w.size
+    it first moves by the count of the next ``SPAN`` places it passes (independent loads and
+    compares, one step of latency) and loops only beyond them: a loop whose trip count varies
+    from one position to the next is mispredicted about once a position, and steps that
+    each wait for the last form a chain of loads; where it rarely moves, the loop alone is
+    the faster. The same pointers either way, so the same numbers. ``w``: N values and
+    ``SPAN`` +inf after them."""
+    n = vs.size
     kk = inner.size
     sign_term = inner[0] != 0.0  # only a sign(u) part of g near u = 0 needs the ties
     lo = _first_false_le(w, 0, i0, w[i0] - u_c)  # first j with w_i - w_j < u_c
@@ -167,16 +179,12 @@ def _sweep(w, vs, s, binom, u_c, inner, outer, out, i0, i1):
         wi = w[i]
         x = wi - u_c
         if lo_steps:
-            lo += 4 * _far_below(w, lo + 3, i, x)
-            lo += 2 * _far_below(w, lo + 1, i, x)
-            lo += _far_below(w, lo, i, x)
+            lo += _count_below(w, lo, i, x)
         while lo < i and w[lo] <= x:
             lo += 1
         hi = max(hi, i + 1)
         if hi_steps:
-            hi += 4 * _near_above(w, hi + 3, n, wi, u_c)
-            hi += 2 * _near_above(w, hi + 1, n, wi, u_c)
-            hi += _near_above(w, hi, n, wi, u_c)
+            hi += _count_near(w, hi, wi, u_c)
         while hi < n and w[hi] - wi < u_c:
             hi += 1
         if sign_term:
@@ -186,33 +194,48 @@ def _sweep(w, vs, s, binom, u_c, inner, outer, out, i0, i1):
                 tie_hi = i + 1
             while tie_hi < n and vs[tie_hi] == vs[i]:
                 tie_hi += 1
-        pw[0] = 1.0
-        mw[0] = 1.0
-        for e in range(1, kk):
-            pw[e] = pw[e - 1] * wi
-            mw[e] = -mw[e - 1] * wi
         total = 0.0
         # partners below (u = wi - wj > 0, g = -poly(u)) and above (u < 0, g = +poly(|u|)):
         # (wi - wj)^k = sum_l binom(k,l) wi^(k-l) (-wj)^l, (wj - wi)^k = sum_l binom(k,l) (-wi)^(k-l) wj^l
-        for k in range(kk):
-            cin = inner[k]
-            cout = outer[k]
-            if cin == 0.0 and cout == 0.0:
-                continue
-            below_far = 0.0
-            below_near = 0.0
-            above_near = 0.0
-            above_far = 0.0
-            sign = 1.0
-            for l in range(k + 1):
-                cb = binom[k, l] * pw[k - l] * sign
-                ca = binom[k, l] * mw[k - l]
-                sign = -sign
-                below_far += cb * (s[lo, l] - s[0, l])
-                below_near += cb * (s[i, l] - s[lo, l])
-                above_near += ca * (s[hi, l] - s[i + 1, l])
-                above_far += ca * (s[n, l] - s[hi, l])
-            total += -cout * below_far - cin * below_near + cin * above_near + cout * above_far
+        if kk == 2:  # a constant and a linear term (two_regime at beta' = 0, 1): the loops
+            # below written out, the same operations (their products by 1 and sums from 0 exact)
+            bf0 = s[lo, 0] - s[0, 0]
+            bn0 = s[i, 0] - s[lo, 0]
+            an0 = s[hi, 0] - s[i + 1, 0]
+            af0 = s[n, 0] - s[hi, 0]
+            if inner[0] != 0.0 or outer[0] != 0.0:
+                total += -outer[0] * bf0 - inner[0] * bn0 + inner[0] * an0 + outer[0] * af0
+            if inner[1] != 0.0 or outer[1] != 0.0:
+                bf = wi * bf0 + -1.0 * (s[lo, 1] - s[0, 1])
+                bn = wi * bn0 + -1.0 * (s[i, 1] - s[lo, 1])
+                an = -wi * an0 + (s[hi, 1] - s[i + 1, 1])
+                af = -wi * af0 + (s[n, 1] - s[hi, 1])
+                total += -outer[1] * bf - inner[1] * bn + inner[1] * an + outer[1] * af
+        else:
+            pw[0] = 1.0
+            mw[0] = 1.0
+            for e in range(1, kk):
+                pw[e] = pw[e - 1] * wi
+                mw[e] = -mw[e - 1] * wi
+            for k in range(kk):
+                cin = inner[k]
+                cout = outer[k]
+                if cin == 0.0 and cout == 0.0:
+                    continue
+                below_far = 0.0
+                below_near = 0.0
+                above_near = 0.0
+                above_far = 0.0
+                sign = 1.0
+                for l in range(k + 1):
+                    cb = binom[k, l] * pw[k - l] * sign
+                    ca = binom[k, l] * mw[k - l]
+                    sign = -sign
+                    below_far += cb * (s[lo, l] - s[0, l])
+                    below_near += cb * (s[i, l] - s[lo, l])
+                    above_near += ca * (s[hi, l] - s[i + 1, l])
+                    above_far += ca * (s[n, l] - s[hi, l])
+                total += -cout * below_far - cin * below_near + cin * above_near + cout * above_far
         if sign_term:  # tied partners have u = 0 and g(0) = 0, but the |u|^0 term counted them
             total += inner[0] * ((i - tie_lo) - (tie_hi - 1 - i))
         out[i] = total / n
@@ -245,15 +268,16 @@ def sorted_force(v, vs, u_c, inner, outer, out, w, s, parallel):
     In blocks of :data:`BLOCK` sorted positions, on threads if ``parallel``: S is the sum
     within the block plus the block totals before it (added in block order), and each
     block's sweep starts from binary-searched pointers; the same numbers on any number of
-    threads, and for N <= BLOCK the sequential prefix sums themselves. ``w`` (N) and ``s``
-    (N + 1, K + 1) are work arrays.
+    threads, and for N <= BLOCK the sequential prefix sums themselves. ``w`` (N + SPAN) and
+    ``s`` (N + 1, K + 1) are work arrays.
     """
     n = v.size
     kk = inner.size
     shift = blocked_mean(v, parallel)  # centring keeps the prefix sums small: less cancellation
     bounds = block_bounds(n, BLOCK)
     nb = bounds.size - 1
-    # w: the centred sorted velocities; s[m, l] = sum_{j < m} w_j^l
+    # w: the centred sorted velocities, then SPAN +inf; s[m, l] = sum_{j < m} w_j^l
+    w[n:] = np.inf
     if parallel:
         for b in prange(nb):
             _local_powers(vs, shift, w, s, bounds[b], bounds[b + 1])

@@ -126,7 +126,7 @@ def sorted_force(v: np.ndarray, force: Force, out: np.ndarray, hint: np.ndarray 
     parallel = _parallel.threads(v.size) > 1
     vs, order = _parallel.sort(v) if hint is None else _parallel.sort_from(v, hint)
     spread = float(vs[-1] - vs[0])
-    w, fs = _parallel.work("w", (v.size,)), _parallel.work("F sorted", (v.size,))
+    w, fs = _parallel.work("w", (v.size + _kernels.SPAN,)), _parallel.work("F sorted", (v.size,))
     if p.amplitude == 0.0 or spread < p.u_c:
         s = _parallel.work("s", (v.size + 1, p.inner.size))
         _kernels.sorted_force(v, vs, p.u_c, p.inner, p.outer, fs, w, s, parallel)

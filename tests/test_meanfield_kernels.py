@@ -29,9 +29,10 @@ def test_exact_methods_equal_the_direct_sum_to_round_off(v, k):
 
 @pytest.mark.parametrize("u_c", [0.05, 0.3, 1.0, 2.0, 4.0])
 def test_the_window_pointers_in_both_ways_give_the_direct_sum(u_c):
-    """The sweep's window pointers take branch-free steps in blocks where they move often
-    (small u_c) and loop alone where they rarely do (large u_c): N = 6000 normal velocities
-    (seed 9, two blocks), the force against the direct O(N^2) sum to round-off."""
+    """The sweep's window pointers move by the count of the next SPAN places in blocks where
+    they move often (small u_c) and loop alone where they rarely do (large u_c): N = 6000
+    normal velocities (seed 9, two blocks), the force against the direct O(N^2) sum to
+    round-off."""
     v = np.random.default_rng(9).standard_normal(6000)
     f = forces.two_regime(0.1, 0.0, u_c)
     np.testing.assert_allclose(particles.mean_field_force(v, f), particles.direct_force(v, f),
