@@ -47,11 +47,17 @@ monotone function of t, so earlier buckets hold earlier events; doubly linked li
 and those before it, an indexed binary min-heap (``hkey``, ``hid``, HPOS; the heap
 functions of :mod:`granukin.langevin._ring_kernels`). An event goes into the heap if its
 bucket is not after the current one, else into its bucket's list; when the heap runs
-empty the next non-empty bucket is moved into it (Floyd's construction), and the rows and
-cells of its particles are read at once (:func:`_warm`: independent loads, which the
-processor overlaps, where the events one by one would wait for each). The heap holds
+empty the next non-empty bucket is moved into it (Floyd's construction). The heap holds
 O(1) events on average (a step's events over N buckets), so an event costs O(1) queue
 work, not O(log N), in time order (ties aside).
+
+Prefetch. Events come in time order, so each reads a particle's rows and its cells' at
+random places; past the caches each read would wait for the memory, and a prediction's
+reads depend on each other (the particle's cell, then the cell's head, then its row). So
+when a bucket enters the heap, the buckets a few ahead are prefetched in stages
+(:func:`_ahead`): 3 buckets ahead the rows of their particles, 2 ahead the heads of those
+particles' 3^d cells, 1 ahead the rows of the heads, each stage reading only what the one
+before fetched. Prefetches change no result.
 
 A step: every particle's first event predicted from the start of the step (the bath
 kick changed every velocity) and put in its bucket, the events processed in time order
@@ -64,6 +70,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._prefetch import prefetch
 from ._ring_kernels import _sift_down, heap_remove, heap_set, past_particle_bound
 
 OK = 0
@@ -78,6 +85,12 @@ CROSS = -2              # the event is a cell crossing
 # v, the time of the last collision (column 2 d), of the queued event (2 d + 1) and of the
 # candidate (2 d + 2)
 NXT, COUNT, CELL, PARTNER, CPART, STAMP, DIM, PRV, BOF, HPOS, BNXT, BPRV, PSTAMP, PCOUNT, UC = range(15)
+
+#: how many buckets ahead of the current one :func:`_ahead`'s stages 0, 1, 2 prefetch, from
+#: PREFETCH_MIN particles (below, the records fit a core's 1-2 MB cache and the prefetches
+#: cost more than they save: 6 % at N = 1e3)
+AHEAD = (3, 2, 1)
+PREFETCH_MIN = 10_000
 
 
 @njit(cache=True, inline="always")
@@ -334,30 +347,43 @@ def _schedule(i, te, h, scale, nb, cur, F, I, hkey, hid, hpos, size, bhead):
 
 
 @njit(cache=True, inline="always")
-def _warm(hid, size, F, I, d, nc, head):
-    """Load, without using them, the rows and cells' heads of the particles queued in the
-    heap: independent loads the processor overlaps, so the events' memory is cached."""
-    acc = 0
-    for s in range(size):
-        j = hid[s]
+def _fetch_rows(F, I, j):
+    """Prefetch particle j's two rows (every cache line of them)."""
+    prefetch(F, (j, 0))
+    prefetch(F, (j, F.shape[1] - 1))
+    prefetch(I, (j, 0))
+    prefetch(I, (j, 8))
+    prefetch(I, (j, I.shape[1] - 1))
+
+
+@njit(cache=True)
+def _ahead(b, stage, bhead, F, I, head, d, nc):
+    """Prefetch, for the particles queued in bucket b: their rows (stage 0; the first of
+    them), the heads of their 3^d cells (1), the rows of those heads (2). Issued a few
+    buckets ahead of the current one, stage 0 first, so that each stage finds the memory
+    the one before fetched (:func:`chunk`)."""
+    j = bhead[b]
+    if stage == 0:
+        if j >= 0:
+            _fetch_rows(F, I, j)
+        return
+    while j >= 0:
         q0 = I[j, UC] % nc
         q1 = I[j, UC + 1] % nc
-        if d == 2:
-            for a in range(-1, 2):
-                base = _wrap(q0 + a, nc) * nc
-                for b in range(-1, 2):
-                    hh = max(head[base + _wrap(q1 + b, nc)], 0)
-                    acc += I[hh, NXT] + int(F[hh, 0])
-        else:
-            q2 = I[j, UC + 2] % nc
-            for a in range(-1, 2):
-                base0 = _wrap(q0 + a, nc) * nc
-                for b in range(-1, 2):
-                    base1 = (base0 + _wrap(q1 + b, nc)) * nc
-                    for e in range(-1, 2):
-                        hh = max(head[base1 + _wrap(q2 + e, nc)], 0)
-                        acc += I[hh, NXT] + int(F[hh, 0])
-    return acc
+        q2 = I[j, UC + 2] % nc if d == 3 else 0
+        for a in range(-1, 2):
+            base0 = _wrap(q0 + a, nc) * nc
+            for bb in range(-1, 2):
+                base1 = base0 + _wrap(q1 + bb, nc)
+                for e in range(-1, 2) if d == 3 else range(1):
+                    c = base1 * nc + _wrap(q2 + e, nc) if d == 3 else base1
+                    if stage == 1:
+                        prefetch(head, c)
+                    elif head[c] >= 0:   # what a pair test reads: x, v and the link
+                        prefetch(F, (head[c], 0))
+                        prefetch(F, (head[c], 2 * d - 1))
+                        prefetch(I, (head[c], NXT))
+        j = I[j, BNXT]
 
 
 @njit(cache=True)
@@ -405,7 +431,7 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
     hid = np.empty(N, np.int64)
     bhead = np.full(N, -1, np.int64)
     dxs = np.empty(d)
-    warm = np.zeros(1, np.int64)
+    ahead = np.empty(3, np.int64)   # the last bucket prefetched by each stage of _ahead
     F, I, ident = rearrange(F, I, ident, where, head, bhead, -1, hid, 0)
     hpos = I[:, HPOS]
     status = OK
@@ -422,6 +448,7 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
         tstep = t0 + step * h
         stamp = stamp0 + step
         cur = -1
+        ahead[:] = -1
         size = 0
         for i in range(N):
             te = predict(i, 0.0, h, F, I, d, L, lc, nc, sigma2, head, -1, 0)
@@ -445,7 +472,10 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
                 bhead[cur] = -1
                 for k in range(size // 2 - 1, -1, -1):
                     _sift_down(hkey, hid, hpos, k, size)
-                warm[0] += _warm(hid, size, F, I, d, nc, head)
+                for stage in range(3 if N >= PREFETCH_MIN else 0):   # AHEAD[stage] buckets on
+                    while ahead[stage] < min(cur + AHEAD[stage], N - 1):
+                        ahead[stage] += 1
+                        _ahead(ahead[stage], stage, bhead, F, I, head, d, nc)
             t = hkey[0]
             i = hid[0]
             j = I[i, PARTNER]

@@ -258,6 +258,52 @@ def test_bath_draws_in_the_callers_order(remove_com):
     assert e1 == e2 and np.array_equal(stored[where], v)
 
 
+@pytest.mark.parametrize("d", (2, 3))
+def test_the_prefetches_change_no_number(d, monkeypatch):
+    """From PREFETCH_MIN particles the kernel prefetches the buckets ahead: N = PREFETCH_MIN
+    with the bath (seed 2, 2 steps of 0.5, r = 0.8) gives bitwise the state, collisions and losses
+    of the same kernel run as Python (K.chunk.py_func, its helpers compiled) with the
+    prefetches off."""
+    from granukin.langevin import _hard_sphere_kernels as K
+    kw = dict(phi=0.1, dt=0.5, rng=2)
+    a, b = make(d, K.PREFETCH_MIN, **kw), make(d, K.PREFETCH_MIN, **kw)
+    ca = a.advance(2)
+    monkeypatch.setattr(K, "chunk", K.chunk.py_func)
+    monkeypatch.setattr(K, "PREFETCH_MIN", 10 ** 12)
+    cb = b.advance(2)
+    assert ca.collisions > 100 and (ca.collisions, ca.dissipated, ca.injected) == (cb.collisions, cb.dissipated, cb.injected)
+    assert np.array_equal(a.x, b.x) and np.array_equal(a.v, b.v) and a.crossings == b.crossings
+
+
+def test_prefetch_is_a_hint_for_any_array():
+    """langevin._prefetch.prefetch on 1D, 2D and 3D arrays (an index a dimension) leaves the
+    values alone; a wrong number of indices is a typing error."""
+    from numba import njit
+    from numba.core.errors import TypingError
+
+    from granukin.langevin._prefetch import prefetch
+
+    @njit
+    def total(a1, a2, a3):
+        s = 0.0
+        for i in range(a1.size):
+            prefetch(a1, i)
+            prefetch(a2, (i % a2.shape[0], i % a2.shape[1]))
+            prefetch(a3, (i % 2, 0, i % 3))
+            s += a1[i]
+        return s
+
+    a1 = np.arange(10.0)
+    assert total(a1, np.ones((4, 5)), np.zeros((2, 2, 3), np.int64)) == 45.0
+
+    @njit
+    def wrong(a2):
+        prefetch(a2, 1)
+
+    with pytest.raises(TypingError):
+        wrong(np.ones((4, 5)))
+
+
 def test_large_dilute_and_dense_runs_stay_overlap_free():
     """N = 3000 in 2D at phi = 0.01 and 0.35, 3D at 0.3, with the bath (seed 6): after
     every step (many re-sorts and layer searches) no pair closer than (1 - 1e-9) sigma,
