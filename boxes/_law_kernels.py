@@ -4,8 +4,8 @@ A moment pass (:func:`granukin.boxes.mean_field._moments`) over the weights
 ``w = e^(b + t m)`` of n points gives ``log sum w``, ``<m>``, ``var m`` and, with the
 normaliser's ``m^mu_beta``, ``<m^mu_beta>`` and their covariance, in three sweeps:
 :func:`shifted` (the exponent, its largest, the shift by it), numpy's exp (vectorised;
-numba's scalar exp is ~3x slower) and :func:`sums` (the five sums at once): ~4-6 ms at
-n = 10^6. Round-off: each sum adds runs of ``RUN`` terms in sequence, then the runs'
+numba's scalar exp is ~3x slower) and :func:`sums` (the five sums at once): 5-10 ms at
+n = 10^6 on one core. Round-off: each sum adds runs of ``RUN`` terms in sequence, then the runs'
 totals pairwise: ~RUN^(1/2) + log2(n / RUN) ulp.
 
 :func:`cumsum` is the blocked cumulative sum of the law's log-weights, one sweep.

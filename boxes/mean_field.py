@@ -131,9 +131,9 @@ def _coarse(n: int, h: int = 32):
     """Every point below WINDOW, then nodes ``h`` apart, then the last < 2h points: the
     indices into 0..n-1 and the log of each one's weight. The nodes' weights sum a smooth
     ``f`` over their span as Simpson's rule and Euler-Maclaurin's ends,
-    ``sum_{m=a}^{e} f(m) = int_a^e f + (f(a) + f(e))/2 + O(f')``: relative error ~(h / width)^4
-    for a law of that width (was ~h / width with every 64th point), so that a Newton solve
-    on these first, then on all n points, ends in two passes of the n."""
+    ``sum_{m=a}^{e} f(m) = int_a^e f + (f(a) + f(e))/2 + O(f')``: relative error
+    ~(h / width)^4 + 1 / (25 width^2) for a law of that width, so that a Newton solve on
+    these first, then on all n points, ends in two passes of the n."""
     J = 2 * ((n - 1 - WINDOW) // (2 * h))   # intervals, even
     nodes = WINDOW + h * np.arange(J + 1)
     w = np.full(J + 1, 2.0 * h / 3.0)

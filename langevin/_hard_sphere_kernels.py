@@ -348,7 +348,8 @@ def _schedule(i, te, h, scale, nb, cur, F, I, hkey, hid, hpos, size, bhead):
 
 @njit(cache=True, inline="always")
 def _fetch_rows(F, I, j):
-    """Prefetch particle j's two rows (every cache line of them)."""
+    """Prefetch particle j's two rows: every 64-byte line they touch (8 columns a line;
+    rows of at most 17 columns start at a multiple of 8 bytes)."""
     prefetch(F, (j, 0))
     prefetch(F, (j, F.shape[1] - 1))
     prefetch(I, (j, 0))
