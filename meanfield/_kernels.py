@@ -273,6 +273,8 @@ def sorted_force(v, vs, u_c, inner, outer, out, w, s, parallel):
     """
     n = v.size
     kk = inner.size
+    if w.size < n + SPAN:   # the pointers' counts read up to SPAN places past the N values
+        raise ValueError("sorted_force: w must hold N + SPAN values")
     shift = blocked_mean(v, parallel)  # centring keeps the prefix sums small: less cancellation
     bounds = block_bounds(n, BLOCK)
     nb = bounds.size - 1

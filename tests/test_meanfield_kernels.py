@@ -210,3 +210,15 @@ def test_fft_force_is_the_same_on_one_and_two_threads(numba_threads):
         with numba_threads(t):
             got.append(particles.mean_field_force(v, f, "fft", 4096))
     np.testing.assert_array_equal(got[0], got[1])
+
+
+def test_the_sorted_kernel_refuses_a_short_work_array():
+    """Its pointers read up to SPAN places past the N values: a w of N values is refused."""
+    from granukin.meanfield import _kernels
+    v = np.random.default_rng(2).standard_normal(100)
+    vs, out, s = np.sort(v), np.empty(100), np.empty((101, 2))
+    inner, outer = np.array([0.0, 10.0]), np.array([3.0, 0.0])
+    with pytest.raises(ValueError, match="N \\+ SPAN"):
+        _kernels.sorted_force(v, vs, 0.3, inner, outer, out, np.empty(100), s, False)
+    _kernels.sorted_force(v, vs, 0.3, inner, outer, out, np.empty(100 + _kernels.SPAN), s, False)
+    np.testing.assert_allclose(out, particles.direct_force(vs, forces.two_regime(0.1, 0.0, 0.3)), rtol=0, atol=1e-12 * 3)
