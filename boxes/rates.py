@@ -300,7 +300,7 @@ class RateModel:
         if M > 1 and N > 1:
             for label, k, P in _test_laws(N, M, m):
                 mu = self.mu(P, M, None if label == "geometric" else k)   # the geometric's k: 0..n
-                s = M * (self._landing(P, mu) if label == "geometric" else
+                s = M * (self._landing(P, mu, N, M, win) if label == "geometric" else
                          np.dot(self.w_in(k, P[0], mu, N, M), P))
                 if abs(s - 1.0) > 1e-6:
                     raise RateError(
@@ -315,12 +315,11 @@ class RateModel:
         kept = getattr(self, "_reference", None)
         return kept[2:] if kept is not None and kept[:2] == (N, M) else None
 
-    def _landing(self, P, mu):
+    def _landing(self, P, mu, N, M, win):
         """``sum_m W_in(m) P_m`` for a law ``P`` on m = 0..n at the state ``(P[0], mu)``.
-        Rates of the separable form (:attr:`separated`): at m >= 1 the rates at the
-        reference state of :meth:`reference` times the ratio of the two states' W_in(1)
+        Rates of the separable form (:attr:`separated`): at m >= 1 ``win``, the rates at
+        another state on m = 0..N (bind's first), times the ratio of the two states' W_in(1)
         (two points evaluated, not n); others evaluated on 0..n."""
-        N, M, P0r, mur, win = self._reference[:5]
         n = P.size - 1
         if not (self._common and win[1] != 0):
             return np.dot(self.w_in(self.points(n), P[0], mu, N, M), P)

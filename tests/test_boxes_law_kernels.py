@@ -123,4 +123,4 @@ def test_the_kept_rates_are_binds_and_give_the_landing_sums(rates, beta):
     P /= P.sum()
     mu_P = model.mu(P, M)
     direct = np.dot(model.w_in(m[:3001], P[0], mu_P, N, M), P)
-    assert abs(model._landing(P, mu_P) / direct - 1) < 1e-14
+    assert abs(model._landing(P, mu_P, N, M, win) / direct - 1) < 1e-14
