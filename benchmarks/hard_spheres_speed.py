@@ -104,13 +104,14 @@ def latency(d, phi, sizes):
     def records(x, v, ucell, nc):
         N, d = x.shape
         F = np.zeros((N, 2 * d + 3))
-        I = np.zeros((N, K.UC + d), np.int64)
+        I = np.zeros((N, K.UC + d), np.int32)
         F[:, :d] = x
         F[:, d:2 * d] = v
         I[:, K.UC:] = ucell
         I[:, K.PARTNER] = K.NONE
         I[:, K.CPART] = K.NONE
         I[:, K.BOF] = -1
+        I[:, K.HPOS] = -1
         for i in range(N):
             I[i, K.CELL] = K.cell_index(I, i, nc, d)
         head = np.empty(nc ** d, np.int64)

@@ -60,8 +60,10 @@ particles' 3^d cells, 1 ahead the rows of the heads, each stage reading only wha
 before fetched. Prefetches change no result.
 
 A step: every particle's first event predicted from the start of the step (the bath
-kick changed every velocity) and put in its bucket, the events processed in time order
-until the queue is empty, x += v h, the bath.
+kick changed every velocity; :func:`first_candidates` tests each pair once for both
+partners, where a prediction per particle tests it from each side) and put straight into
+its bucket (the queue is empty then), the events processed in time order until the queue
+is empty, x += v h, the bath.
 """
 from __future__ import annotations
 
@@ -271,7 +273,7 @@ def predict(i, t, h, F, I, d, L, lc, nc, sigma2, head, axis, side):
     its time (h when there is none within the step). ``axis`` < 0: i's contacts with the
     3^d cells around it; else i has just crossed along ``axis`` towards ``side`` (+-1) with
     a valid candidate, kept, and only the new layer of 3^(d-1) cells is searched. Inlined
-    into :func:`chunk`'s three calls: whole runs 1.05-1.20x faster, its compilation ~6 s
+    into :func:`chunk`'s two calls: whole runs 1.05-1.20x faster, its compilation ~6 s
     longer (benchmarks/hard_spheres.md)."""
     inv_L = 1.0 / L
     best = h
@@ -309,6 +311,14 @@ def predict(i, t, h, F, I, d, L, lc, nc, sigma2, head, axis, side):
                         continue
                     best, partner = _scan(base1 + _wrap(q2 + e, nc), i, t, F, I, 3, L, inv_L,
                                           sigma2, head, best, partner)
+    return _event(i, t, h, best, partner, F, I, d, lc)
+
+
+@njit(cache=True, inline="always")
+def _event(i, t, h, best, partner, F, I, d, lc):
+    """Store i's collision candidate (``partner`` at ``best``, or NONE) and its event, the
+    earlier of that and the crossing of a face of its cell; return the event's time (h
+    when there is none within the step)."""
     F[i, 2 * d + 2] = best
     I[i, CPART] = partner
     if partner >= 0:
@@ -334,6 +344,68 @@ def predict(i, t, h, F, I, d, L, lc, nc, sigma2, head, axis, side):
     return best
 
 
+@njit(cache=True)
+def first_candidates(F, I, head, d, L, nc, sigma2, h):
+    """Every particle's collision candidate from the start of a step (as :func:`predict`'s
+    at t = 0, into F's column 2 d + 2 and CPART), each pair tested once, not once from
+    each side: a particle's own cell's later members and the members of the half of the
+    3^d - 1 cells around it whose offset is lexicographically positive (with nc >= 3 no
+    two offsets reach the same cell, and the opposite offsets are the other side's).
+    pair_time is symmetric bit for bit (the differences change sign exactly), so each
+    particle gets the candidate its own search finds, unless two contacts fall at the same
+    time exactly."""
+    inv_L = 1.0 / L
+    tc = 2 * d + 2
+    N = F.shape[0]
+    for i in range(N):
+        F[i, tc] = h
+        I[i, CPART] = NONE
+    for i in range(N):
+        j = I[i, NXT]
+        while j >= 0:
+            _both(F, I, i, j, d, L, inv_L, sigma2, tc)
+            j = I[j, NXT]
+        q0 = I[i, UC] % nc
+        q1 = I[i, UC + 1] % nc
+        if d == 2:
+            for a in range(0, 2):
+                base = _wrap(q0 + a, nc) * nc
+                for b in range(-1, 2):
+                    if a == 0 and b <= 0:
+                        continue
+                    j = head[base + _wrap(q1 + b, nc)]
+                    while j >= 0:
+                        _both(F, I, i, j, 2, L, inv_L, sigma2, tc)
+                        j = I[j, NXT]
+        else:
+            q2 = I[i, UC + 2] % nc
+            for a in range(0, 2):
+                base0 = _wrap(q0 + a, nc) * nc
+                for b in range(-1, 2):
+                    if a == 0 and b < 0:
+                        continue
+                    base1 = (base0 + _wrap(q1 + b, nc)) * nc
+                    for e in range(-1, 2):
+                        if a == 0 and b == 0 and e <= 0:
+                            continue
+                        j = head[base1 + _wrap(q2 + e, nc)]
+                        while j >= 0:
+                            _both(F, I, i, j, 3, L, inv_L, sigma2, tc)
+                            j = I[j, NXT]
+
+
+@njit(cache=True, inline="always")
+def _both(F, I, i, j, d, L, inv_L, sigma2, tc):
+    """The contact of i and j at t = 0 as a candidate of each (kept if earlier)."""
+    tm = pair_time(F, i, j, 0.0, d, L, inv_L, sigma2)
+    if tm < F[i, tc]:
+        F[i, tc] = tm
+        I[i, CPART] = j
+    if tm < F[j, tc]:
+        F[j, tc] = tm
+        I[j, CPART] = i
+
+
 @njit(cache=True, inline="always")
 def _schedule(i, te, h, scale, nb, cur, F, I, hkey, hid, hpos, size, bhead):
     """Put i's event at te into the queue (module docstring), out of where it was; drops
@@ -352,6 +424,17 @@ def _schedule(i, te, h, scale, nb, cur, F, I, hkey, hid, hpos, size, bhead):
     _link(i, b, bhead, I, BNXT, BPRV)
     I[i, BOF] = b
     return size
+
+
+@njit(cache=True, inline="always")
+def _queue_first(i, te, h, scale, nb, F, I, bhead):
+    """:func:`_schedule` at the start of a step, when the queue is empty (every BOF and
+    HPOS -1, no bucket current): i's event at te into its bucket's list, none if te >= h."""
+    if te < h:
+        b = min(int(te * scale), nb - 1)
+        F[i, F.shape[1] - 2] = te
+        _link(i, b, bhead, I, BNXT, BPRV)
+        I[i, BOF] = b
 
 
 @njit(cache=True, inline="always")
@@ -457,9 +540,10 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
         cur = -1
         ahead[:] = -1
         size = 0
+        first_candidates(F, I, head, d, L, nc, sigma2, h)
         for i in range(N):
-            te = predict(i, 0.0, h, F, I, d, L, lc, nc, sigma2, head, -1, 0)
-            size = _schedule(i, te, h, scale, N, cur, F, I, hkey, hid, hpos, size, bhead)
+            _queue_first(i, _event(i, 0.0, h, F[i, 2 * d + 2], I[i, CPART], F, I, d, lc),
+                         h, scale, N, F, I, bhead)
         in_step = 0
         while True:
             if size == 0:

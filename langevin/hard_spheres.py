@@ -22,7 +22,8 @@ internal: ``x``, ``v``, ``count`` keep the caller's order, and the bath's normal
 the same particles whatever the memory order).
 
 Cost. The bath changes every velocity once per step, so every prediction is void and
-each step starts by predicting every particle's first event. A prediction looks only at
+each step starts by predicting every particle's first event (each pair tested once, for
+both partners). A prediction looks only at
 the particles of the 3^d cells around the particle's (of a crossing with a valid
 candidate: the 3^(d-1) that enter), and the cells hold a number of particles bounded
 independently of N: there are nc = min(floor(L/sigma'), max(3, floor(N^(1/d)))) cells a

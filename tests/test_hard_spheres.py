@@ -15,8 +15,10 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
+from numba import njit
 
 from granukin.langevin import InelasticCollapse
+from granukin.langevin import _hard_sphere_kernels as HK
 from granukin.langevin import observables as O
 from granukin.langevin.hard_spheres import (
     PARAMS,
@@ -219,6 +221,54 @@ def test_kernel_matches_a_brute_force_event_loop_with_layer_searches(d, N, seed)
     assert c.collisions == ncoll > 0 and sim.crossings > 0
     assert c.dissipated == pytest.approx(diss, rel=1e-8, abs=1e-12)
     assert np.allclose(sim.v, v, atol=1e-8) and np.allclose(sim.x, x, atol=1e-8)
+
+
+def kernel_records(sim):
+    """The kernel's records of ``sim`` in cell order, as :func:`chunk` builds them: F, I, head."""
+    K = HK
+    N, d = sim.N, sim.d
+    F = np.zeros((N, 2 * d + 3))
+    I = np.zeros((N, K.UC + d), np.int32)
+    F[:, :d], F[:, d:2 * d] = sim.x, sim.v
+    I[:, K.UC:] = sim._ucell
+    I[:, K.PARTNER] = I[:, K.CPART] = K.NONE
+    I[:, K.BOF] = I[:, K.HPOS] = -1
+    for i in range(N):
+        I[i, K.CELL] = K.cell_index(I, i, sim.nc, d)
+    head = np.empty(sim.nc ** d, np.int64)
+    F, I, _ = K.rearrange(F, I, np.arange(N), np.empty(N, np.int64), head, np.full(N, -1, np.int64),
+                          -1, np.empty(N, np.int64), 0)
+    return F, I, head
+
+
+@njit
+def _searched_candidates(F, I, head, h, L, lc, nc, sigma2):
+    d = F.shape[1] // 2 - 1
+    out = np.empty(F.shape[0])
+    part = np.empty(F.shape[0], np.int64)
+    for i in range(F.shape[0]):
+        HK.predict(i, 0.0, h, F, I, d, L, lc, nc, sigma2, head, -1, 0)
+        out[i] = F[i, 2 * d + 2]
+        part[i] = I[i, HK.CPART]
+    return out, part
+
+
+@pytest.mark.parametrize("d, N, phi, dt, seed", [(2, 9, 0.3, 5.0, 1), (2, 16, 0.3, 5.0, 2), (2, 400, 0.1, 2.0, 3),
+                                                 (2, 2000, 0.3, 0.5, 4), (3, 27, 0.2, 5.0, 5), (3, 64, 0.2, 5.0, 6),
+                                                 (3, 2000, 0.1, 1.0, 7)])
+def test_first_candidates_are_each_particles_own_search(d, N, phi, dt, seed):
+    """The start of a step tests each pair once (first_candidates): every particle gets
+    bitwise the candidate time and partner of its own search of the 3^d cells around it
+    (predict at t = 0), at nc = 3 and 4 cells a side (where offsets wrap) and beyond,
+    after a few steps of the bath (seeds 1-7)."""
+    K = HK
+    sim = make(d, N, phi, r=0.8, dt=dt, rng=seed)
+    sim.advance(3)
+    F, I, head = kernel_records(sim)
+    t_own, p_own = _searched_candidates(F, I, head, sim.dt, sim.L, sim.lc, sim.nc, sim.sigma ** 2)
+    K.first_candidates(F, I, head, d, sim.L, sim.nc, sim.sigma ** 2, sim.dt)
+    assert np.array_equal(F[:, 2 * d + 2], t_own) and np.array_equal(I[:, K.CPART], p_own)
+    assert (p_own >= 0).sum() > N // 10
 
 
 # -- the memory order -------------------------------------------------------------------------
