@@ -102,7 +102,7 @@ def neighbour_cell(ci, off, nc, nb, d):
     return c
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def candidates(i, x, L, l, nc, cell_of, start, order, cand):
     """Write into ``cand`` the particles j != i within minimum-image distance l of i
     (sorted by index) and return how many. With nc >= 3 the 3^d cells around i's cell are
@@ -182,7 +182,7 @@ def _scan(i, x, L, inv_L, l2, lo, hi, order, cand, k, d):
     return k
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def choose_partner(i, v, cand, k, gw, rng):
     """Index j among ``cand[:k]`` drawn with probability proportional to |v_i - v_j|, by
     rejection against the largest weight; -1 if every weight is zero."""

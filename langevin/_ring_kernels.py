@@ -64,7 +64,7 @@ def _sift_down(hkey, hid, hpos, k, size):
         k = m
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def heap_set(hkey, hid, hpos, size, p, t):
     """Insert pair ``p`` with key ``t`` or change its key; returns the new size."""
     k = hpos[p]
@@ -84,7 +84,7 @@ def heap_set(hkey, hid, hpos, size, p, t):
     return size
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def heap_remove(hkey, hid, hpos, size, p):
     """Remove pair ``p`` if present; returns the new size."""
     k = hpos[p]
@@ -175,7 +175,7 @@ def _heapify(hkey, hid, size):
         _settle(hkey, hid, k, size, hkey[k], hid[k])
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _pop(hkey, hid, size):
     """Drop the top entry; returns the new size."""
     size -= 1
@@ -197,7 +197,7 @@ def _rebuild(hkey, hid, tnext):
     return size
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _push(hkey, hid, tnext, size, p, tm):
     """Pair p's meeting time is now tm (inf: none): into tnext and, if it changed and is
     finite, into the heap; returns the heap's size."""
@@ -221,7 +221,7 @@ def _push(hkey, hid, tnext, size, p, tm):
     return size + 1
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def _refresh(x, v, L, N, p, t, h, hkey, hid, tnext, size):
     return _push(hkey, hid, tnext, size, p, _meeting_time(x, v, L, N, p, t, h))
 

@@ -48,7 +48,7 @@ def random_direction(rng, e):
         e[k] /= n
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def collide_paper(v, i, j, r, rng, e):
     """The paper's rule (section III): centre of mass kept, v_i' - v_j' = r |g| e with e
     uniform on the sphere, g = v_i - v_j; in d = 1 the rule of section II
@@ -72,7 +72,7 @@ def collide_paper(v, i, j, r, rng, e):
     return 0.25 * (1.0 - r * r) * g2
 
 
-@njit(cache=True)
+@njit(cache=True, inline="always")
 def collide_along(v, i, j, r, s):
     """Inelastic hard-sphere map along the unit vector s:
     v_i' = v_i - (1+r)/2 (g.s) s, v_j' = v_j + (1+r)/2 (g.s) s. The normal component of g
