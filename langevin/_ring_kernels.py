@@ -19,6 +19,7 @@ import math
 import numpy as np
 from numba import njit
 
+from ._prefetch import prefetch
 from .collisions import collide_1d
 
 OK = 0
@@ -320,6 +321,14 @@ def ring_chunk(x, v, last, pcount, pstamp, L, r, tc, t0, h, n,
             size = _pop(hkey, hid, size)
             if tnext[p] != t:
                 continue            # stale: pair p's meeting time changed since
+            if size > 0:            # the next event's pair, while this one is processed
+                q = hid[0]
+                prefetch(x, q)
+                prefetch(v, q)
+                prefetch(tnext, q)
+                prefetch(last, q)
+                prefetch(pcount, q)
+                prefetch(pstamp, q)
             tnext[p] = math.inf
             i = p
             j = p + 1 if p + 1 < N else 0
