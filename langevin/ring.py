@@ -98,10 +98,15 @@ class Ring(ParticleModel):
         self.rng = np.random.default_rng(dyn)
         self.t = 0.0
         self.steps = 0
-        self.last = np.full(self.N, -np.inf)
-        self.pcount = np.zeros(self.N, dtype=np.int64)
-        self.pstamp = np.full(self.N, -1, dtype=np.int64)
-        self.heap = K.empty_queue(self.N)
+        # what a collision reads of a particle, side by side in memory: its last collision's
+        # time beside its pair's meeting time, its collision count beside its stamp
+        floats = np.empty((self.N, 2))
+        ints = np.empty((self.N, 2), dtype=np.int64)
+        self.last, tnext = floats[:, 0], floats[:, 1]
+        self.pcount, self.pstamp = ints[:, 0], ints[:, 1]
+        self.last[:], tnext[:] = -np.inf, np.inf
+        self.pcount[:], self.pstamp[:] = 0, -1
+        self.heap = K.empty_queue(self.N)[:2] + (tnext,)
         bath = "euler" if p["integrator"] == "euler" and self.thermostat == "langevin" else self.thermostat
         self.full = coefficients(bath, self.dt, self.tau, self.T_F)
         if p["splitting"] == "strang":
