@@ -95,6 +95,9 @@ NXT, COUNT, CELL, PARTNER, CPART, STAMP, DIM, PRV, BOF, HPOS, BNXT, BPRV, PSTAMP
 #: PREFETCH_MIN particles (below, the records fit a core's 1-2 MB cache and the prefetches
 #: cost more than they save: 6 % at N = 1e3)
 AHEAD = (3, 2, 1)
+#: how many particles ahead :func:`bath` prefetches the velocities it visits in the caller's
+#: order, from PREFETCH_MIN particles (2D phi = 0.1 driven: 1.07x at N = 1e5-1e6)
+BATH_AHEAD = 16
 PREFETCH_MIN = 10_000
 
 
@@ -189,8 +192,11 @@ def bath(v, where, a, s, remove_com, rng):
     N, d = v.shape
     before = 0.0
     after = 0.0
+    ahead = BATH_AHEAD if N >= PREFETCH_MIN else N
     for u in range(N):
         k = where[u]
+        if u + ahead < N:           # the particle that many places on: its row, at random
+            prefetch(v, (where[u + ahead], 0))
         for c in range(d):
             w = v[k, c]
             before += w * w

@@ -312,15 +312,16 @@ def test_bath_draws_in_the_callers_order(remove_com):
 
 @pytest.mark.parametrize("d", (2, 3))
 def test_the_prefetches_change_no_number(d, monkeypatch):
-    """From PREFETCH_MIN particles the kernel prefetches the buckets ahead: N = PREFETCH_MIN
-    with the bath (seed 2, 2 steps of 0.5, r = 0.8) gives bitwise the state, collisions and losses
-    of the same kernel run as Python (K.chunk.py_func, its helpers compiled) with the
-    prefetches off."""
+    """From PREFETCH_MIN particles the kernel prefetches the buckets ahead and the bath the
+    velocities ahead: N = PREFETCH_MIN with the bath (seed 2, 2 steps of 0.5, r = 0.8) gives
+    bitwise the state, collisions and losses of the same kernel run as Python (K.chunk.py_func
+    and K.bath.py_func, the other helpers compiled) with the prefetches off."""
     from granukin.langevin import _hard_sphere_kernels as K
     kw = dict(phi=0.1, dt=0.5, rng=2)
     a, b = make(d, K.PREFETCH_MIN, **kw), make(d, K.PREFETCH_MIN, **kw)
     ca = a.advance(2)
     monkeypatch.setattr(K, "chunk", K.chunk.py_func)
+    monkeypatch.setattr(K, "bath", K.bath.py_func)
     monkeypatch.setattr(K, "PREFETCH_MIN", 10 ** 12)
     cb = b.advance(2)
     assert ca.collisions > 100 and (ca.collisions, ca.dissipated, ca.injected) == (cb.collisions, cb.dissipated, cb.injected)
