@@ -101,25 +101,6 @@ def latency(d, phi, sizes):
     from granukin.langevin.hard_spheres import HardSpheres, enskog_frequency
 
     @njit
-    def records(x, v, ucell, nc):
-        N, d = x.shape
-        F = np.zeros((N, 2 * d + 3))
-        I = np.zeros((N, K.UC + d), np.int32)
-        F[:, :d] = x
-        F[:, d:2 * d] = v
-        I[:, K.UC:] = ucell
-        I[:, K.PARTNER] = K.NONE
-        I[:, K.CPART] = K.NONE
-        I[:, K.BOF] = -1
-        I[:, K.HPOS] = -1
-        for i in range(N):
-            I[i, K.CELL] = K.cell_index(I, i, nc, d)
-        head = np.empty(nc ** d, np.int64)
-        F, I, _ = K.rearrange(F, I, np.arange(N), np.empty(N, np.int64), head,
-                              np.full(N, -1, np.int64), -1, np.empty(N, np.int64), 0)
-        return F, I, head
-
-    @njit
     def sweep(order, F, I, head, h, L, lc, nc):
         s = 0.0
         for i in order:
@@ -132,7 +113,7 @@ def latency(d, phi, sizes):
         sim = HardSpheres(d=d, N=N, L=L, sigma=1.0, r=1.0, rng=1, thermostat="none", T0=1.0,
                           dt=1.0 / enskog_frequency(d, N, L, 1.0, 1.0))
         sim.advance(2)
-        F, I, head = records(sim.x, sim.v, sim._ucell, sim.nc)
+        F, I, _, _, head, _ = K.records(sim.x, sim.v, sim.last, sim._ucell, sim.nc)
         row = {"d": d, "phi": phi, "N": N}
         for name, order in (("memory_order", np.arange(N)), ("random_order", np.random.default_rng(0).permutation(N))):
             order = np.tile(order, max(1, 2_000_000 // N))

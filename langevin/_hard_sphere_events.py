@@ -23,6 +23,15 @@ NXT, COUNT, CELL, PARTNER, CPART, STAMP, DIM, PRV, BOF, HPOS, BNXT, BPRV, PSTAMP
 
 
 @njit(cache=True, inline="always")
+def separation(F, i, j, k, t, d, L, inv_L):
+    """Coordinate k of i's position relative to j at time t (minimum image) and of their
+    relative velocity: ``(dx_k, dv_k)``."""
+    dvk = F[i, d + k] - F[j, d + k]
+    dxk = F[i, k] - F[j, k] + dvk * t
+    return dxk - L * np.floor(dxk * inv_L + 0.5), dvk
+
+
+@njit(cache=True, inline="always")
 def pair_time(F, i, j, t, d, L, inv_L, sigma2):
     """Contact time >= t of particles i and j (minimum image), inf if they do not meet:
     |dx + dv s| = sigma with dx, dv the relative position at t and velocity, the smaller
@@ -33,9 +42,7 @@ def pair_time(F, i, j, t, d, L, inv_L, sigma2):
     dv2 = 0.0
     dx2 = 0.0
     for k in range(d):
-        dvk = F[i, d + k] - F[j, d + k]
-        dxk = F[i, k] - F[j, k] + dvk * t
-        dxk -= L * np.floor(dxk * inv_L + 0.5)
+        dxk, dvk = separation(F, i, j, k, t, d, L, inv_L)
         b += dxk * dvk
         dv2 += dvk * dvk
         dx2 += dxk * dxk

@@ -10,10 +10,11 @@ continuous) and the end of the step is one pass x += v h.
 Records. Inside :func:`chunk` a particle is two rows, F (floats: x, v, its last
 collision's time, its queued event's time, its candidate's time) and I (integers, the
 columns named in :mod:`granukin.langevin._hard_sphere_events`, with the predictions), so
-an event reads a few cache lines, not one per array. The rows are stored in the order of the particles' cells (grid index, coordinate 0 most
-significant; :func:`rearrange`, at the start and again after every 2 N cell crossings,
-mid-step or not): the 3^d cells a prediction reads are 3^(d-1) runs of memory and the
-pass over all particles at the start of a step streams. ``ident[k]`` is the caller's
+an event reads a few cache lines, not one per array. The rows are stored in the order of
+the particles' cells (grid index, coordinate 0 most significant; :func:`rearrange`, at
+the start and again after every 2 N cell crossings, mid-step or not): the 3^d cells a
+prediction reads are 3^(d-1) runs of memory and the pass over all particles at the start
+of a step streams. ``ident[k]`` is the caller's
 index of stored particle k and ``where[u]`` the place of the caller's particle u; the
 caller's arrays are gathered at the start and scattered back at the end, and the bath
 draws its normals in the caller's order (:func:`bath`), so the random stream does not
@@ -94,6 +95,7 @@ from ._hard_sphere_events import (
     _wrap,
     first_candidates,
     predict,
+    separation,
 )
 from ._prefetch import prefetch
 from ._ring_kernels import _sift_down, heap_remove, heap_set, past_particle_bound
@@ -194,6 +196,33 @@ def rearrange(F, I, ident, where, head, bhead, cur, hid, size):
         if b >= 0:
             _link(k, b, bhead, I, BNXT, BPRV)
     return F, I, ident
+
+
+@njit(cache=True)
+def records(x, v, last, ucell, nc):
+    """The particles' records at the start of :func:`chunk`, stored in cell order (as
+    :func:`rearrange` leaves them), no event queued: ``(F, I, ident, where, head, bhead)``."""
+    N, d = x.shape
+    F = np.empty((N, 2 * d + 3))
+    I = np.empty((N, UC + d), np.int32)
+    F[:, :d] = x
+    F[:, d:2 * d] = v
+    F[:, 2 * d] = last
+    I[:, UC:] = ucell
+    I[:, COUNT] = 0
+    I[:, PARTNER] = NONE
+    I[:, CPART] = NONE
+    I[:, BOF] = -1
+    I[:, HPOS] = -1
+    I[:, PSTAMP] = -1
+    I[:, PCOUNT] = 0
+    for i in range(N):
+        I[i, CELL] = cell_index(I, i, nc, d)
+    where = np.empty(N, np.int64)
+    head = np.empty(nc ** d, np.int64)
+    bhead = np.full(N, -1, np.int64)
+    F, I, ident = rearrange(F, I, np.arange(N), where, head, bhead, -1, np.empty(0, np.int64), 0)
+    return F, I, ident, where, head, bhead
 
 
 @njit(cache=True)
@@ -320,36 +349,16 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
     info_particle, info_count)``; status is OK or a COLLAPSE_* code (the state is then
     mid-step, at the failing collision; ``info_particle`` in the caller's order)."""
     N, d = x_in.shape
-    ncells = nc ** d
     sigma2 = sigma * sigma
     inv_L = 1.0 / L
     scale = N / h
     lastc = 2 * d
     tevc = 2 * d + 1
-    F = np.empty((N, 2 * d + 3))
-    I = np.empty((N, UC + d), np.int32)
-    F[:, :d] = x_in
-    F[:, d:2 * d] = v_in
-    F[:, lastc] = last_in
-    I[:, UC:] = ucell_in
-    I[:, COUNT] = 0
-    I[:, PARTNER] = NONE
-    I[:, CPART] = NONE
-    I[:, BOF] = -1
-    I[:, HPOS] = -1
-    I[:, PSTAMP] = -1
-    I[:, PCOUNT] = 0
-    for i in range(N):
-        I[i, CELL] = cell_index(I, i, nc, d)
-    ident = np.arange(N)
-    where = np.empty(N, np.int64)
-    head = np.empty(ncells, np.int64)
+    F, I, ident, where, head, bhead = records(x_in, v_in, last_in, ucell_in, nc)
     hkey = np.empty(N)
     hid = np.empty(N, np.int64)
-    bhead = np.full(N, -1, np.int64)
     dxs = np.empty(d)
     ahead = np.empty(3, np.int64)   # the last bucket prefetched by each stage of _ahead
-    F, I, ident = rearrange(F, I, ident, where, head, bhead, -1, hid, 0)
     hpos = I[:, HPOS]
     status = OK
     injected = bath(F[:, d:2 * d], where, a_first, s_first, remove_com, rng)
@@ -421,9 +430,7 @@ def chunk(x_in, v_in, ucell_in, count_in, last_in, pcount_out, pstamp_out,
                 n2 = 0.0
                 gn = 0.0
                 for k in range(d):
-                    dvk = F[i, d + k] - F[j, d + k]
-                    dxk = F[i, k] - F[j, k] + dvk * t
-                    dxk -= L * np.floor(dxk * inv_L + 0.5)
+                    dxk, dvk = separation(F, i, j, k, t, d, L, inv_L)
                     dxs[k] = dxk
                     n2 += dxk * dxk
                     gn += dvk * dxk

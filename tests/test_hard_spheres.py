@@ -223,24 +223,6 @@ def test_kernel_matches_a_brute_force_event_loop_with_layer_searches(d, N, seed)
     assert np.allclose(sim.v, v, atol=1e-8) and np.allclose(sim.x, x, atol=1e-8)
 
 
-def kernel_records(sim):
-    """The kernel's records of ``sim`` in cell order, as :func:`chunk` builds them: F, I, head."""
-    K = HK
-    N, d = sim.N, sim.d
-    F = np.zeros((N, 2 * d + 3))
-    I = np.zeros((N, K.UC + d), np.int32)
-    F[:, :d], F[:, d:2 * d] = sim.x, sim.v
-    I[:, K.UC:] = sim._ucell
-    I[:, K.PARTNER] = I[:, K.CPART] = K.NONE
-    I[:, K.BOF] = I[:, K.HPOS] = -1
-    for i in range(N):
-        I[i, K.CELL] = K.cell_index(I, i, sim.nc, d)
-    head = np.empty(sim.nc ** d, np.int64)
-    F, I, _ = K.rearrange(F, I, np.arange(N), np.empty(N, np.int64), head, np.full(N, -1, np.int64),
-                          -1, np.empty(N, np.int64), 0)
-    return F, I, head
-
-
 @njit
 def _searched_candidates(F, I, head, h, L, lc, nc, sigma2):
     d = F.shape[1] // 2 - 1
@@ -264,7 +246,7 @@ def test_first_candidates_are_each_particles_own_search(d, N, phi, dt, seed):
     K = HK
     sim = make(d, N, phi, r=0.8, dt=dt, rng=seed)
     sim.advance(3)
-    F, I, head = kernel_records(sim)
+    F, I, _, _, head, _ = K.records(sim.x, sim.v, sim.last, sim._ucell, sim.nc)
     t_own, p_own = _searched_candidates(F, I, head, sim.dt, sim.L, sim.lc, sim.nc, sim.sigma ** 2)
     K.first_candidates(F, I, head, d, sim.L, sim.nc, sim.sigma ** 2, sim.dt)
     assert np.array_equal(F[:, 2 * d + 2], t_own) and np.array_equal(I[:, K.CPART], p_own)
